@@ -1,0 +1,66 @@
+# Control laws: vdc_controller. SI units. Every value names its source.
+vdc_controller:
+  ros__parameters:
+    law: vdc_bsi                    # pid | vdc | vdc_bsi | vdc_adaptive (issue 2 / node parameter)
+    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
+    bsi_placement: motion           # valve (thesis App. C/D) | motion: README "backlash inverse placement"
+    valve_bsi_lambda: 0.6           # [1/s] Table 4.1 lambda of VDC + backlash inverse (valve placement)
+    pid:
+      kp: 5.729578                  # [V/rad] Table 4.1 k_p = 0.100 V/deg
+      ki: 0.2864789                 # [V/(rad s)] Table 4.1 k_I = 0.005 V/(deg s)
+      kd: 0.05729578                # [V s/rad] Table 4.1 k_D = 0.001 V s/deg
+      u_max: 10.0                   # [V] datasheet 4WRPEH: +-10 V
+    vdc:
+      lam: 5.0                      # [1/s] Table 4.1 lambda (VDC)
+      k_v: 2000.0                   # [N m s/rad] estimate: not in Table 4.1; retuned on the model (README, VDC tuning)
+      k_fp: 6.0e-8                  # [m^2/(N s)] Table 4.1 (k_fp beta = 72 1/s pressure-force loop)
+      k_x: 2.0e-2                   # [m] Table 4.1
+      gma_sigma: 0.6                # [-] thesis (4.2)
+      u_max: 10.0                   # [V] datasheet 4WRPEH
+      force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (README)
+    model:
+      inertia: 153.23               # [kg m^2] thesis 1.3 masses with the 1 m arm estimate: 147 L^2 + 18.45 L^2/3 + shaft
+      gravity_moment: 1532.6        # [N m] Appendix A regressor gravity term: (147 L + 18.45 L/2) g
+      hanging_angle: 0.20943951     # [rad] estimate: 12 deg, as in plant.yaml
+      coulomb: 20.0                 # [N m] estimate: nominal seal friction; not identified in the thesis
+      viscous: 100.0                # [N m s/rad] estimate: nominal; not identified in the thesis
+      friction_velocity: 2.0e-3     # [rad/s] estimate: smoothing of the Coulomb regressor
+      inv_bulk_modulus: 8.333333e-10  # [1/Pa] Table B.3: 1 / 1200 MPa
+    valve:
+      c_p1: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
+      c_n1: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
+      c_p2: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
+      c_n2: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
+      tank_pressure: 0.0            # [Pa] thesis 4.1
+      laminar_pressure: 2.0e+5       # [Pa] estimate: as plant.yaml
+      area_a: 0.0113                # [m^2] Table B.3
+      area_b: 0.0133                # [m^2] Table B.3
+      dead_volume_a: 1.5e-4         # [m^3] estimate: as plant.yaml
+      dead_volume_b: 1.5e-4         # [m^3] estimate: as plant.yaml
+      transmission_ratio: 0.010535  # [m/rad] thesis 1.3: 2500 N m at 210 bar on A_A (3.64: u2 l0 / 2 pi)
+      min_gain: 1.0e-7              # [m^2/(s V)] estimate: floor of g+/g- when (3.65)-(3.66) fail, 0.05 % of nominal
+      voltage_limit: 10.0           # [V] datasheet 4WRPEH
+    bsi:
+      theta_b0: [0.05, 0.25, -0.05]  # [V, -, V] thesis 4.4.2 (0.05, 0.25, 0.05); third sign fixed: c_l <= 0 (2.61)
+      m_min: 0.1                    # [-] estimate: m_1 of (2.61)
+      m_max: 2.0                    # [-] estimate: m_2 of (2.61)
+      c_r_max: 0.5                  # [V] estimate: c_r0 of (2.61) (thesis: 1/3 in its units)
+      c_l_max: 0.5                  # [V] estimate: c_l0 of (2.61)
+      gamma: [0.02, 0.02, 0.02]     # [-] Table 4.1 Gamma_N
+      k_ag: 0.5                     # [deg/V] Table 4.1 K_AG
+      error_filter_time_constant: 0.5  # [s] estimate: W(D) pole; the thesis does not give W(D)
+      adapt: true                   # thesis 4.4.2: adaptive
+    motion_bsi:
+      c_r0: 0.1666667               # [deg] thesis 4.4.2: 20' total at most -> +10'
+      c_l0: -0.1666667              # [deg] thesis 4.4.2: -10'
+      c_max: 0.3333333              # [deg] thesis 4.4.2: |c| <= 1/3 deg
+      gamma: [2.0e-4, 2.0e-4]       # [-] estimate: Table 4.1 Gamma_N = 0.02 retuned; at 0.02 theta_b swings between its bounds every period (README)
+      k_ag: 0.5                     # [-] Table 4.1 K_AG
+      error_filter_time_constant: 0.05  # [s] estimate: piston-to-shaft error model is fast
+      max_rate: 0.5                 # [rad/s] estimate: gap crossed in 12 ms, 3x the peak shaft speed
+      torque_hysteresis: 5.0        # [N m] estimate: 2 % of the peak gravity torque
+      adapt: true                   # thesis 4.4.2: adaptive
+    adaptation:
+      rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: mechanical and friction estimates only; fluid/valve off (README: noise-driven drift)
+      lower_ratio: 0.5              # [-] estimate: P-function bounds at 50 % of nominal
+      upper_ratio: 1.5              # [-] estimate: and 150 %

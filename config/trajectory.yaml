@@ -1,0 +1,29 @@
+# Reference profile: trajectory_gen. SI units (angles in rad). Every value names its source.
+trajectory_gen:
+  ros__parameters:
+    profile: sine                   # thesis (4.9)
+    sine:
+      amplitude: 0.17453293         # [rad] thesis (4.9): 10 deg
+      bias: 0.20943951              # [rad] thesis (4.9): 12 deg
+      frequency: 1.0                # [rad/s] thesis (4.9): sin(1 t)
+      phase: 0.0                    # [rad] thesis (4.9)
+    step:
+      initial: 0.20943951           # [rad] estimate: the sine's bias
+      final: 0.29670597             # [rad] estimate: +5 deg step
+      t_step: 1.0                   # [s] estimate
+    smooth_step:
+      initial: 0.20943951           # [rad] estimate: the sine's bias
+      final: 0.29670597             # [rad] estimate: +5 deg
+      t_start: 1.0                  # [s] estimate
+      duration: 2.0                 # [s] estimate
+    chirp:
+      amplitude: 0.034906585        # [rad] estimate: 2 deg keeps the peak speed near the sine's
+      bias: 0.20943951              # [rad] estimate: the sine's bias
+      f0: 0.1                       # [Hz] estimate
+      f1: 2.0                       # [Hz] estimate: below the 4.5 Hz hydraulic resonance
+      sweep_time: 60.0              # [s] estimate
+    multisine:
+      amplitudes: [0.06981317, 0.034906585, 0.017453293]  # [rad] estimate: 4, 2, 1 deg
+      frequencies: [0.1, 0.3, 0.7]  # [Hz] estimate
+      phases: [0.0, 1.0, 2.0]       # [rad] estimate
+      bias: 0.20943951              # [rad] estimate: the sine's bias

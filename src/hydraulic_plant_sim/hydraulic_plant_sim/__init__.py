@@ -1,0 +1,7 @@
+"""Simulated helical-spline hydraulic rotary actuator with backlash (no ROS imports)."""
+
+from hydraulic_plant_sim.params import PlantError, PlantParams
+from hydraulic_plant_sim.sensors import Measurement, SensorModel
+from hydraulic_plant_sim.simulator import HydraulicPlant
+
+__all__ = ['HydraulicPlant', 'Measurement', 'PlantError', 'PlantParams', 'SensorModel']

@@ -1,0 +1,227 @@
+"""Physical parameters of the simulated rig (thesis 1.3, 3.5, 4.1 and Appendix B).
+
+Every field is in SI units. ``config/plant.yaml`` holds the same values with the source of
+each one (thesis table or equation, datasheet, or "estimate" with the reason).
+
+Sign conventions used throughout this package (they differ from the thesis in one place, see
+``model.py``):
+
+* ``theta`` is the shaft angle [rad], positive with a positive valve voltage.
+* ``phi`` is the piston's equivalent angle [rad]: the shaft angle the piston would give with
+  no backlash. Chamber A has length ``r * phi`` and chamber B ``r * (2 pi - phi)``, so the
+  piston sits at the chamber-A end stop at 0 deg, as the thesis rig (motion "limited to
+  positive angles", 4.3).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+from typing import Any, Mapping
+
+import numpy as np
+
+
+class PlantError(ValueError):
+    """A plant parameter is invalid, or a plant input cannot be applied."""
+
+
+BAR = 1.0e5
+DEG = math.pi / 180.0
+ARCMIN = DEG / 60.0
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Parameters of the 1-DOF hydraulic manipulator.
+
+    Attributes are grouped as in the thesis: servo valve (3.45)-(3.46), chambers
+    (3.47)-(3.48), helical transmission with backlash (2.32)-(2.36), load (1.3, Table B.1),
+    friction (3.38) and sensors (4.1). Units are given in brackets.
+    """
+
+    # Supply and return.
+    supply_pressure: float = 100.0 * BAR  # p_s [Pa]
+    tank_pressure: float = 0.0  # p_r [Pa], gauge
+    atmospheric_pressure: float = 1.013 * BAR  # [Pa], for absolute pressure
+    # Servo valve: flow coefficients of the four metering edges (3.45)-(3.46), Table B.2.
+    c_p1: float = 3.564e-8  # P->A [m^3/(s V sqrt(Pa))]
+    c_n1: float = 3.564e-8  # A->T
+    c_p2: float = 3.564e-8  # P->B
+    c_n2: float = 3.564e-8  # B->T
+    valve_voltage_limit: float = 10.0  # [V]
+    laminar_pressure: float = 2.0 * BAR  # turbulent/laminar transition [Pa]
+    spool_dynamics: bool = True
+    spool_bandwidth_hz: float = 100.0  # [Hz]
+    spool_damping: float = 0.7  # [-]
+    # Chambers, Table B.3.
+    bulk_modulus: float = 1.2e9  # beta [Pa]
+    area_a: float = 0.0113  # A_A [m^2]
+    area_b: float = 0.0133  # A_B [m^2]
+    dead_volume_a: float = 1.5e-4  # [m^3]
+    dead_volume_b: float = 1.5e-4  # [m^3]
+    air_release_pressure: float = 5.0 * BAR  # below it (absolute) beta falls linearly [Pa]
+    relief_pressure: float = 210.0 * BAR  # [Pa]
+    relief_gain: float = 1.0e-9  # [m^3/(s Pa)]
+    leakage_coefficient: float = 0.0  # internal A<->B leakage [m^3/(s Pa)]
+    # Helical transmission: lead set by the rating 2500 N m at 210 bar on A_A.
+    rated_torque: float = 2500.0  # [N m]
+    rated_pressure: float = 210.0 * BAR  # [Pa]
+    piston_mass: float = 7.66  # Table B.1 {B2} [kg]
+    piston_inertia_axial: float = 0.0114  # Table B.1 {B2} I_xx [kg m^2]
+    piston_rotation_ratio: float = 0.5  # piston rotation per shaft rotation [-]
+    piston_viscous: float = 0.5  # seal viscous damping on the piston [N m s/rad]
+    backlash_right: float = 10.0 * ARCMIN  # c_r [rad]
+    backlash_left: float = -10.0 * ARCMIN  # c_l [rad]
+    contact_stiffness: float = 5.0e5  # spline mesh + shaft torsion [N m/rad]
+    contact_damping: float = 26.0  # [N m s/rad]
+    # Load (thesis 1.3).
+    shaft_inertia: float = 0.08  # [kg m^2]
+    arm_mass: float = 18.45  # [kg]
+    arm_length: float = 1.0  # [m]
+    load_mass: float = 147.0  # [kg], at the arm's free end
+    gravity: float = 9.81  # [m/s^2]
+    hanging_angle: float = 12.0 * DEG  # shaft angle at which the arm hangs vertically [rad]
+    # Shaft-side friction (Coulomb + Stribeck + viscous), seals and bearings lumped.
+    coulomb_torque: float = 25.0  # [N m]
+    static_torque: float = 35.0  # [N m]
+    stribeck_velocity: float = 0.02  # [rad/s]
+    viscous_friction: float = 150.0  # [N m s/rad]
+    friction_smoothing_velocity: float = 2.0e-3  # tanh regularisation [rad/s]
+    # Sensors (4.1).
+    encoder_counts_per_rev: int = 4096  # 12 bit: 360/4096 = 0.0879 deg
+    pressure_range_max: float = 250.0 * BAR  # [Pa]
+    pressure_resolution: float = 0.25 * BAR  # [Pa]
+    angle_noise_std: float = 0.0  # [rad]
+    pressure_noise_std: float = 0.0  # [Pa]
+    noise_seed: int = 0
+    # Integrator.
+    max_substep: float = 5.0e-5  # RK4 sub-step bound [s]
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def transmission_ratio(self) -> float:
+        """Piston travel per shaft radian r = T_rated / (p_rated A_A) [m/rad].
+
+        2500 N m at 210 bar on A_A = 0.0113 m^2 gives r = 10.54 mm/rad, a stroke of
+        66.2 mm for 360 deg. It is the thesis's u_2 l_0 / (2 pi) of (3.64).
+        """
+        return self.rated_torque / (self.rated_pressure * self.area_a)
+
+    @property
+    def stroke(self) -> float:
+        """Piston stroke for one shaft revolution, l_0 = 2 pi r [m]."""
+        return 2.0 * math.pi * self.transmission_ratio
+
+    @property
+    def piston_inertia(self) -> float:
+        """Piston inertia reflected to the shaft angle [kg m^2].
+
+        J_p = m_p r^2 + I_xx k^2, with k the piston's rotation per shaft rotation.
+        """
+        r = self.transmission_ratio
+        k = self.piston_rotation_ratio
+        return self.piston_mass * r * r + self.piston_inertia_axial * k * k
+
+    @property
+    def load_inertia(self) -> float:
+        """Shaft, arm (slender rod about its end) and end mass, J [kg m^2]."""
+        arm = self.arm_mass * self.arm_length**2 / 3.0
+        return self.shaft_inertia + arm + self.load_mass * self.arm_length**2
+
+    @property
+    def gravity_torque_amplitude(self) -> float:
+        """m g l of the hanging arm: tau_g = m g l sin(theta - theta_hang) [N m]."""
+        moment = self.load_mass * self.arm_length + 0.5 * self.arm_mass * self.arm_length
+        return moment * self.gravity
+
+    @property
+    def encoder_resolution(self) -> float:
+        """One encoder count [rad]."""
+        return 2.0 * math.pi / self.encoder_counts_per_rev
+
+    @property
+    def spool_natural_frequency(self) -> float:
+        """omega_v = 2 pi f_v [rad/s]."""
+        return 2.0 * math.pi * self.spool_bandwidth_hz
+
+    # --------------------------------------------------------------- validation
+    def validate(self) -> PlantParams:
+        """Check every value is physical.
+
+        Returns:
+            ``self``, so that ``PlantParams(...).validate()`` chains.
+
+        Raises:
+            PlantError: naming the first offending field and the allowed range.
+        """
+        positive = (
+            'supply_pressure', 'atmospheric_pressure', 'c_p1', 'c_n1', 'c_p2', 'c_n2',
+            'valve_voltage_limit', 'laminar_pressure', 'spool_bandwidth_hz', 'spool_damping',
+            'bulk_modulus', 'area_a', 'area_b', 'dead_volume_a', 'dead_volume_b',
+            'air_release_pressure', 'relief_pressure', 'relief_gain', 'rated_torque',
+            'rated_pressure', 'piston_mass', 'piston_inertia_axial', 'contact_stiffness',
+            'shaft_inertia', 'arm_mass', 'arm_length', 'load_mass', 'gravity',
+            'stribeck_velocity', 'friction_smoothing_velocity', 'pressure_range_max',
+            'pressure_resolution', 'max_substep', 'encoder_counts_per_rev',
+        )
+        non_negative = (
+            'tank_pressure', 'leakage_coefficient', 'piston_rotation_ratio', 'piston_viscous',
+            'contact_damping', 'coulomb_torque', 'static_torque', 'viscous_friction',
+            'angle_noise_std', 'pressure_noise_std', 'backlash_right', 'noise_seed',
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise PlantError(f'{name} = {value!r}: must be finite and > 0')
+        for name in non_negative:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise PlantError(f'{name} = {value!r}: must be finite and >= 0')
+        if not (math.isfinite(self.backlash_left) and self.backlash_left <= 0.0):
+            raise PlantError(f'backlash_left = {self.backlash_left!r}: must be <= 0 (c_l)')
+        if self.tank_pressure >= self.supply_pressure:
+            raise PlantError('tank_pressure must be below supply_pressure (p_s >> p_r)')
+        if self.supply_pressure > self.relief_pressure:
+            raise PlantError('supply_pressure must not exceed relief_pressure')
+        if self.static_torque < self.coulomb_torque:
+            raise PlantError('static_torque must be >= coulomb_torque (Stribeck peak)')
+        if not -math.pi <= self.hanging_angle <= 3.0 * math.pi:
+            raise PlantError('hanging_angle must lie in [-pi, 3 pi] rad')
+        return self
+
+    # ------------------------------------------------------------------ mapping
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> PlantParams:
+        """Build validated parameters from a mapping (e.g. ROS parameters).
+
+        Raises:
+            PlantError: for an unknown key, a wrong type or an invalid value.
+        """
+        known = {f.name: f for f in fields(cls)}
+        kwargs: dict[str, Any] = {}
+        for key, value in values.items():
+            if key not in known:
+                raise PlantError(f'unknown plant parameter {key!r}')
+            default = known[key].default
+            if isinstance(default, bool):
+                if not isinstance(value, bool):
+                    raise PlantError(f'{key} = {value!r}: must be a bool')
+            elif isinstance(default, int):
+                if isinstance(value, bool) or not isinstance(value, int):
+                    raise PlantError(f'{key} = {value!r}: must be an integer')
+            elif isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise PlantError(f'{key} = {value!r}: must be a number')
+            kwargs[key] = type(default)(value)
+        return cls(**kwargs).validate()
+
+    def replace(self, **changes: Any) -> PlantParams:
+        """Return a validated copy with some fields changed."""
+        return dataclasses.replace(self, **changes).validate()
+
+    def to_array(self) -> np.ndarray:
+        """Pack the values the numerical kernel needs (see ``model.P_*`` indices)."""
+        from hydraulic_plant_sim import model
+
+        return model.pack_params(self)

@@ -1,0 +1,72 @@
+"""Sensor models of the rig (thesis 4.1).
+
+* Incremental encoder on the shaft: 4096 counts/rev (12 bit), one count 0.0879 deg, which
+  is the +-0.0878 deg the thesis quotes.
+* Trafag NAH 8253 pressure transmitters for p_s, p_A, p_B: 0-250 bar, 0.25 bar resolution.
+
+Noise is optional and drawn from a seeded generator, so runs are reproducible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydraulic_plant_sim.params import PlantParams
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the rig's I/O board delivers each sample.
+
+    Attributes:
+        theta: shaft angle [rad], quantised to encoder counts.
+        encoder_counts: raw encoder count [-].
+        p_a: chamber A pressure [Pa] (gauge), quantised and clipped to the range.
+        p_b: chamber B pressure [Pa].
+        p_s: supply pressure [Pa].
+    """
+
+    theta: float
+    encoder_counts: int
+    p_a: float
+    p_b: float
+    p_s: float
+
+
+class SensorModel:
+    """Quantisation, range and optional Gaussian noise of the encoder and transmitters."""
+
+    def __init__(self, params: PlantParams) -> None:
+        self._q_theta = params.encoder_resolution
+        self._q_p = params.pressure_resolution
+        self._p_max = params.pressure_range_max
+        self._angle_std = params.angle_noise_std
+        self._pressure_std = params.pressure_noise_std
+        self._rng = np.random.default_rng(params.noise_seed)
+
+    def encoder_counts(self, theta: float) -> int:
+        """Counts of an incremental encoder zeroed at theta = 0: floor(theta / q)."""
+        if self._angle_std > 0.0:
+            theta += float(self._rng.normal(0.0, self._angle_std))
+        return int(math.floor(theta / self._q_theta))
+
+    def pressure(self, value: float) -> float:
+        """Transmitter reading [Pa]: noise, clip to [0, p_max], round to the resolution."""
+        if self._pressure_std > 0.0:
+            value += float(self._rng.normal(0.0, self._pressure_std))
+        value = min(max(value, 0.0), self._p_max)
+        return round(value / self._q_p) * self._q_p
+
+    def measure(self, theta: float, p_a: float, p_b: float, p_s: float) -> Measurement:
+        """Sample all four channels."""
+        counts = self.encoder_counts(theta)
+        return Measurement(
+            theta=counts * self._q_theta,
+            encoder_counts=counts,
+            p_a=self.pressure(p_a),
+            p_b=self.pressure(p_b),
+            p_s=self.pressure(p_s),
+        )

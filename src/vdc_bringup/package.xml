@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>vdc_bringup</name>
+  <version>0.1.0</version>
+  <description>Experiments that wire the plant, controllers and trajectories together: the offline thesis experiment.</description>
+  <maintainer email="maintainers@hydraulic-vdc.org">Hydraulic VDC maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+    <exec_depend>hydraulic_plant_sim</exec_depend>
+    <exec_depend>vdc_controller</exec_depend>
+    <exec_depend>trajectory_gen</exec_depend>
+    <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""Experiments wiring plant, controllers and references together (no ROS imports)."""

@@ -1,0 +1,193 @@
+"""PID baseline (thesis 4.2, (4.3)-(4.8)) with output clamp, anti-windup and Z-N tuning.
+
+Control law in the actuator space (4.3)-(4.5)::
+
+    e = theta_d - theta,   e_dot = theta_d_dot - theta_dot
+    u = k_P e + k_I integral(e) + k_D e_dot,   clamped to [-u_max, u_max]
+
+(4.3) prints "0 =" for "u ="; theta_dot is the Harrison-Stoten estimate (4.1). Anti-windup
+is conditional integration: the integral is frozen while the output is saturated and the
+error would drive it further into saturation.
+
+Ziegler-Nichols (4.6)-(4.8) from the critical gain k_c and period T_c::
+
+    k_P = k_c / 2,   k_I = 2 k_P / T_c,   k_D = k_P T_c / 8.
+
+Units: SI here (e in rad, u in V). Table 4.1's gains are read as V per degree, because the
+resulting velocity-loop gain (about 1.6 1/s at the thesis's 5.33 deg error on the 1 rad/s
+sine) is what a 0.1 V/deg gain gives on this valve and actuator; see ``presets.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from vdc_controller.errors import ControllerError
+from vdc_controller.signal import HarrisonStotenDerivative
+from vdc_controller.types import Reference, Sample
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """PID gains and limits.
+
+    Attributes:
+        kp: k_P [V/rad].
+        ki: k_I [V/(rad s)].
+        kd: k_D [V s/rad].
+        u_max: output clamp [V].
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    u_max: float = 10.0
+
+    def validate(self) -> PidGains:
+        """Raise ControllerError for a negative or non-finite gain."""
+        for name in ('kp', 'ki', 'kd'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ControllerError(f'pid.{name} = {value!r}: must be finite and >= 0')
+        if not (math.isfinite(self.u_max) and self.u_max > 0.0):
+            raise ControllerError(f'pid.u_max = {self.u_max!r}: must be finite and > 0')
+        return self
+
+    @classmethod
+    def ziegler_nichols(cls, k_c: float, t_c: float, u_max: float = 10.0) -> PidGains:
+        """Gains (4.6)-(4.8) from the critical gain [V/rad] and period [s]."""
+        if not (k_c > 0.0 and t_c > 0.0):
+            raise ControllerError('Ziegler-Nichols needs k_c > 0 and T_c > 0')
+        kp = k_c / 2.0
+        return cls(kp=kp, ki=2.0 * kp / t_c, kd=kp * t_c / 8.0, u_max=u_max).validate()
+
+
+@dataclass(frozen=True)
+class PidOutput:
+    """One PID tick: the command and each term [V], the error [rad] and flags."""
+
+    u: float
+    u_unclamped: float
+    p_term: float
+    i_term: float
+    d_term: float
+    error: float
+    omega: float
+    saturated: bool
+
+
+class PidController:
+    """Position PID on the shaft angle, (4.3)-(4.5)."""
+
+    def __init__(self, gains: PidGains) -> None:
+        self.gains = gains.validate()
+        self._hs = HarrisonStotenDerivative()
+        self._integral = 0.0
+
+    def reset(self) -> None:
+        """Zero the integral and the derivative history."""
+        self._integral = 0.0
+        self._hs.reset()
+
+    def update(self, reference: Reference, sample: Sample, dt: float) -> PidOutput:
+        """Compute the valve command for this period."""
+        g = self.gains
+        omega = self._hs.update(sample.theta, dt)
+        error = reference.theta - sample.theta
+        error_dot = reference.omega - omega
+        p_term = g.kp * error
+        d_term = g.kd * error_dot
+        candidate = self._integral + error * dt
+        u_raw = p_term + g.ki * candidate + d_term
+        saturated = abs(u_raw) > g.u_max
+        if not (saturated and error * u_raw > 0.0):
+            self._integral = candidate
+        i_term = g.ki * self._integral
+        u_raw = p_term + i_term + d_term
+        u = max(-g.u_max, min(g.u_max, u_raw))
+        return PidOutput(u, u_raw, p_term, i_term, d_term, error, omega, abs(u_raw) > g.u_max)
+
+
+@dataclass(frozen=True)
+class ZieglerNicholsResult:
+    """Outcome of the ultimate-gain experiment.
+
+    Attributes:
+        k_c: critical proportional gain [V/rad].
+        t_c: oscillation period at k_c [s].
+        gains: the (4.6)-(4.8) PID gains.
+        trials: (k_P, peak growth ratio) of every experiment run, in order.
+    """
+
+    k_c: float
+    t_c: float
+    gains: PidGains
+    trials: tuple[tuple[float, float], ...]
+
+
+def oscillation_metrics(t: Sequence[float], y: Sequence[float]) -> tuple[float, float]:
+    """Growth ratio of successive peak amplitudes and mean period of an oscillation.
+
+    The signal's mean over the analysed window is removed; peaks are local maxima of the
+    deviation. Returns (ratio, period); ratio > 1 means a growing oscillation. With fewer
+    than three peaks the ratio is 0 (decayed) and the period NaN.
+    """
+    n = len(y)
+    mean = sum(y) / n
+    dev = [v - mean for v in y]
+    peaks = [i for i in range(1, n - 1) if dev[i] > dev[i - 1] and dev[i] >= dev[i + 1]
+             and dev[i] > 0.0]
+    if len(peaks) < 3:
+        return 0.0, math.nan
+    amps = [dev[i] for i in peaks]
+    ratios = [amps[i + 1] / amps[i] for i in range(len(amps) - 1) if amps[i] > 0.0]
+    ratio = math.exp(sum(math.log(max(r, 1e-12)) for r in ratios) / len(ratios))
+    period = (t[peaks[-1]] - t[peaks[0]]) / (len(peaks) - 1)
+    return ratio, period
+
+
+def find_critical_gain(
+    experiment: Callable[[float], tuple[Sequence[float], Sequence[float]]],
+    k_low: float,
+    k_high: float,
+    iterations: int = 12,
+    u_max: float = 10.0,
+) -> ZieglerNicholsResult:
+    """Ziegler-Nichols ultimate-gain search by bisection, as on the rig (4.2).
+
+    Args:
+        experiment: runs a P-only closed loop with the given k_P [V/rad] and returns the
+            time [s] and output angle [rad] after the transient.
+        k_low: a gain whose oscillation decays.
+        k_high: a gain whose oscillation grows.
+        iterations: bisection steps (the bracket shrinks by 2^iterations).
+        u_max: output clamp of the resulting PID [V].
+
+    Raises:
+        ControllerError: if the bracket does not contain the stability boundary.
+    """
+    trials: list[tuple[float, float]] = []
+
+    def growth(k: float) -> tuple[float, float]:
+        t, y = experiment(k)
+        ratio, period = oscillation_metrics(t, y)
+        trials.append((k, ratio))
+        return ratio, period
+
+    if growth(k_low)[0] >= 1.0:
+        raise ControllerError(f'k_low = {k_low}: oscillation does not decay')
+    ratio_high, period = growth(k_high)
+    if ratio_high < 1.0:
+        raise ControllerError(f'k_high = {k_high}: oscillation does not grow')
+    for _ in range(iterations):
+        k_mid = math.sqrt(k_low * k_high)
+        ratio, mid_period = growth(k_mid)
+        if ratio >= 1.0:
+            k_high, period = k_mid, mid_period
+        else:
+            k_low = k_mid
+    k_c = math.sqrt(k_low * k_high)
+    return ZieglerNicholsResult(k_c, period, PidGains.ziegler_nichols(k_c, period, u_max),
+                                tuple(trials))

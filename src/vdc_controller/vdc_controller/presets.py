@@ -1,0 +1,160 @@
+"""Control-law presets (Table 4.1) and the mapping from flat parameters to configurations.
+
+The laws a controller node's ``law`` parameter selects:
+
+* ``pid``: (4.3)-(4.8) with Table 4.1's gains.
+* ``vdc``: VDC with Table 4.1's lambda, k_x, k_fp; no backlash inverse, no adaptation.
+* ``vdc_bsi``: ``vdc`` plus the adaptive backlash inverse. ``bsi.placement`` chooses the
+  thesis's valve-signal placement (``valve``, Appendix C/D, with Table 4.1's lambda = 0.6)
+  or the motion placement (``motion``, the default, which compensates the physical
+  backlash better: see the README's comparison).
+* ``vdc_adaptive``: ``vdc_bsi`` plus the P-function parameter adaptation of chapter 3.
+
+Units. Everything here is SI. Table 4.1's PID gains are read as V per degree (see
+``pid.py``); k_x = 2e-2 [m], k_fp = 6e-8 [m^2/(N s)] and lambda [1/s] fit the SI derivation
+of ``vdc.py`` as printed: k_fp beta = 72 1/s is a plausible pressure-loop bandwidth.
+The VDC velocity gain k_v is not in Table 4.1 (the thesis lists no K_B gains); it is an
+estimate, retuned on the model as described in the README.
+
+Flat parameters use ROS's dotted names, e.g. ``pid.kp``, ``vdc.lam``, ``bsi.gamma``; a
+nested YAML mapping ``{'pid': {'kp': 1.0}}`` flattens to them (``flatten``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Mapping
+
+from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
+from vdc_controller.errors import ControllerError
+from vdc_controller.pid import PidController, PidGains
+from vdc_controller.valve_inverse import ValveModel
+from vdc_controller.vdc import VdcAdaptation, VdcConfig, VdcController, VdcGains, VdcModel
+
+DEG = math.pi / 180.0
+LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
+
+# Table 4.1, PID column, converted from V/deg to V/rad.
+THESIS_PID = PidGains(kp=0.100 / DEG, ki=0.005 / DEG, kd=0.001 / DEG)
+# Table 4.1, lambda of the "VDC with backlash inverse" column (valve placement).
+THESIS_BSI_LAMBDA = 0.6
+
+# Sections of the flat parameter names and the dataclass each one fills.
+_SECTIONS: dict[str, type] = {
+    'pid': PidGains,
+    'vdc': VdcGains,
+    'model': VdcModel,
+    'valve': ValveModel,
+    'bsi': BacklashInverseGains,
+    'motion_bsi': MotionBacklashGains,
+    'adaptation': VdcAdaptation,
+}
+_TOP_LEVEL = ('law', 'control_period', 'bsi_placement', 'valve_bsi_lambda')
+
+
+def flatten(tree: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
+    """Flatten nested mappings into ROS-style dotted names."""
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def _coerce(name: str, value: Any, default: Any) -> Any:
+    """Convert ``value`` to the type of ``default`` or raise a ControllerError naming it."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ControllerError(f'{name} = {value!r}: must be a bool')
+        return value
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ControllerError(f'{name} = {value!r}: must be a string')
+        return value
+    if isinstance(default, tuple):
+        if not isinstance(value, (list, tuple)) or len(value) != len(default):
+            raise ControllerError(f'{name} = {value!r}: must be a list of {len(default)} '
+                                  'numbers')
+        return tuple(_coerce(f'{name}[{i}]', v, d) for i, (v, d) in
+                     enumerate(zip(value, default)))
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ControllerError(f'{name} = {value!r}: must be a number')
+    return float(value)
+
+
+def _build_section(section: str, values: Mapping[str, Any], base: Any) -> Any:
+    cls = _SECTIONS[section]
+    known = {f.name for f in dataclasses.fields(cls) if f.name != 'valve'}
+    changes = {}
+    for key, value in values.items():
+        if key not in known:
+            raise ControllerError(f'unknown parameter {section}.{key}')
+        changes[key] = _coerce(f'{section}.{key}', value, getattr(base, key))
+    return dataclasses.replace(base, **changes)
+
+
+def split(flat: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """Separate top-level names from ``section.field`` names.
+
+    Raises:
+        ControllerError: for a name that is neither.
+    """
+    top: dict[str, Any] = {}
+    sections: dict[str, dict[str, Any]] = {name: {} for name in _SECTIONS}
+    for name, value in flat.items():
+        if name in _TOP_LEVEL:
+            top[name] = value
+            continue
+        section, _, key = name.partition('.')
+        if section not in _SECTIONS or not key:
+            raise ControllerError(f'unknown parameter {name!r}')
+        sections[section][key] = value
+    return top, sections
+
+
+def pid_gains(flat: Mapping[str, Any]) -> PidGains:
+    """PID gains: Table 4.1 overridden by ``pid.*`` entries of ``flat``."""
+    _, sections = split(flat)
+    return _build_section('pid', sections['pid'], THESIS_PID).validate()
+
+
+def vdc_config(law: str, flat: Mapping[str, Any]) -> VdcConfig:
+    """VDC configuration for ``law`` in ``LAWS`` (not ``pid``) from flat parameters.
+
+    Raises:
+        ControllerError: for an unknown law or parameter, or an invalid value.
+    """
+    if law not in LAWS or law == 'pid':
+        raise ControllerError(f'law = {law!r}: a VDC law is one of {LAWS[1:]}')
+    top, sections = split(flat)
+    valve = _build_section('valve', sections['valve'], ValveModel())
+    model = _build_section('model', sections['model'], VdcModel(valve=valve))
+    gains = _build_section('vdc', sections['vdc'], VdcGains())
+    bsi = _build_section('bsi', sections['bsi'], BacklashInverseGains())
+    motion = _build_section('motion_bsi', sections['motion_bsi'], MotionBacklashGains())
+    adaptation = _build_section('adaptation', sections['adaptation'], VdcAdaptation())
+    placement = _coerce('bsi_placement', top.get('bsi_placement', 'motion'), 'motion')
+    if law == 'vdc':
+        placement = 'none'
+    elif placement not in ('valve', 'motion'):
+        raise ControllerError(
+            f'bsi_placement = {placement!r}: must be valve or motion for {law}')
+    if placement == 'valve':
+        lam = _coerce('valve_bsi_lambda', top.get('valve_bsi_lambda', THESIS_BSI_LAMBDA),
+                      THESIS_BSI_LAMBDA)
+        gains = dataclasses.replace(gains, lam=lam)
+    adaptation = dataclasses.replace(adaptation, enabled=(law == 'vdc_adaptive'))
+    return VdcConfig(gains=gains, model=model, adaptation=adaptation, bsi_placement=placement,
+                     bsi=bsi, motion_bsi=motion).validate()
+
+
+def make_controller(law: str, flat: Mapping[str, Any], dt: float
+                    ) -> PidController | VdcController:
+    """Controller for ``law`` with parameters ``flat`` and control period ``dt`` [s]."""
+    if law == 'pid':
+        return PidController(pid_gains(flat))
+    return VdcController(vdc_config(law, flat), dt)

@@ -1,0 +1,52 @@
+"""Inputs shared by every control law: the reference and the sensor sample."""
+
+from __future__ import annotations
+
+from typing import NamedTuple, Protocol
+
+
+class Reference(NamedTuple):
+    """Desired motion of the shaft.
+
+    Attributes:
+        theta: theta_d [rad].
+        omega: theta_d_dot [rad/s].
+        alpha: theta_d_ddot [rad/s^2].
+    """
+
+    theta: float
+    omega: float
+    alpha: float
+
+
+class Sample(Protocol):
+    """A sensor sample: anything with these attributes (the plant's ``Measurement``,
+    a hardware bridge's reading, a replayed message).
+
+    Attributes:
+        theta: shaft angle [rad].
+        p_a: chamber A pressure [Pa] (gauge).
+        p_b: chamber B pressure [Pa].
+        p_s: supply pressure [Pa].
+    """
+
+    @property
+    def theta(self) -> float: ...  # noqa: D102
+
+    @property
+    def p_a(self) -> float: ...  # noqa: D102
+
+    @property
+    def p_b(self) -> float: ...  # noqa: D102
+
+    @property
+    def p_s(self) -> float: ...  # noqa: D102
+
+
+class SensorSample(NamedTuple):
+    """A concrete ``Sample`` [rad, Pa, Pa, Pa]."""
+
+    theta: float
+    p_a: float
+    p_b: float
+    p_s: float

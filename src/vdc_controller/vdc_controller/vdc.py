@@ -1,0 +1,391 @@
+"""Virtual decomposition control of the 1-DOF arm (thesis chapter 3), reduced to scalars.
+
+The chain is object {O} (arm + load) <- {T} <- piston/shaft {B2} <- base {B1} (fig. 3.1).
+{B1} is fixed, so (3.13) and (3.14) vanish. With one degree of freedom, every 6-vector of
+(3.11)-(3.23) has one non-zero entry, and the laws reduce to (all in SI units):
+
+Required velocity, 2.7.3 with the sign that makes e = theta_d - theta converge (the thesis
+prints theta_d_dot - lambda (theta_d - theta), which is unstable)::
+
+    w_r = theta_d_dot + lambda (theta_d - theta)
+    w_r_dot = theta_d_ddot + lambda (theta_d_dot - w)
+
+Required torques, (3.14)-(3.15) and (3.20)-(3.22) with the regressors of Appendix A for a
+rotation about one axis, gravity included (the arm hangs, so (3.20)'s J w_r_dot alone is not
+the object's required torque)::
+
+    tau_Or  = J_O w_r_dot + mgl sin(theta - theta_h) + k_O (w_r - w)         object {O}
+    tau_B2r = J_p w_r_dot + k_B2 (w_r - w)                                  piston {B2}
+    tau_cr  = tau_Or + tau_B2r                                              (3.21)
+            = Y_m theta_m + k_v (w_r - w),  Y_m = [w_r_dot, sin(theta - theta_h)],
+              theta_m = [J_O + J_p, mgl],   k_v = k_O + k_B2
+
+Required actuation force (3.23) and friction compensation (3.59), with the linear lead
+r = u_2 l_0 / (2 pi) of (3.64)::
+
+    f_cr = tau_cr / r,    f_pr = f_cr + Y_f theta_f / r,
+    Y_f = [tanh(w_r / w_eps), w_r],  theta_f = [T_C, b]
+
+Fluid control (3.60), with the velocity term's sign corrected (the thesis prints
+A_A/(l_0-x) - A_B/x; (3.50) has +) and chamber lengths L_A, L_B that include dead volumes::
+
+    u_fd = Y_c theta_c + k_fp (f_pr - f_p) + k_x (y_r_dot - y_dot)
+    Y_c = [f_pr_dot, y_dot / L_A, y_dot / L_B],  theta_c = [1/beta, A_A, A_B]     (3.62)-(3.63)
+    y_dot = r w,  y_r_dot = r w_r,  f_p = A_A p_A - A_B p_B
+
+Valve command: s = invert(u_fd) of (3.61) (``valve_inverse``). With s exact, (3.50) gives
+(1/beta)(f_pr_dot - f_p_dot) = -k_fp (f_pr - f_p) - k_x (y_r_dot - y_dot), which cancels the
+mechanical subsystem's power term (y_r_dot - y_dot)(f_cr - f_c) in the accompanying function
+v = v_m + v_f / k_x: the virtual stability of 3.4-3.6.
+
+Parameter adaptation (off in the thesis presets): each estimate follows the P function
+(2.24) with driving signals (3.16)-(3.17) and (3.68)-(3.70)::
+
+    s_m = Y_m^T (w_r - w),   s_f = Y_f^T (w_r - w) / 1  (torque units, (3.68)),
+    s_c = (f_pr - f_p) Y_c^T,   s_v = -(f_pr - f_p) Y_v(s)^T
+
+s_v has the opposite sign of (3.70) because our u_f = +Y_v theta_v where the thesis writes
+-Y_v theta_v (3.51); the derivative of v then loses every parameter-error term.
+
+In the driving signals s, the regressors Y_m, Y_f and the velocity entries of Y_c are
+evaluated on the reference (theta_d, w_d, alpha_d) instead of the measurements (the
+desired-compensation form of Sadegh and Horowitz). With the encoder's 0.088 deg steps the
+Harrison-Stoten velocity carries +-12 deg/s of quantisation noise, and the same noise sample
+sits in w_r_dot and in (w_r - w): their product has a positive mean that drives the inertia
+estimate to its upper bound (measured: 229.8 = 1.5 x 153.2 kg m^2 within 60 s). With the
+reference in Y the noise is uncorrelated with Y and the drift disappears.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from vdc_controller import valve_inverse
+from vdc_controller.backlash import (
+    AdaptiveBacklashInverse, BacklashInverseGains, MotionBacklashGains, MotionBacklashInverse)
+from vdc_controller.errors import ControllerError
+from vdc_controller.projection import check_bounds, projected_step
+from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
+from vdc_controller.types import Reference, Sample
+from vdc_controller.valve_inverse import ValveModel
+
+RAD2DEG = 180.0 / math.pi
+
+# Names of the adaptable estimates, in the order of VdcOutput.estimates.
+ESTIMATE_NAMES = ('inertia', 'gravity_moment', 'coulomb', 'viscous', 'inv_bulk_modulus',
+                  'area_a', 'area_b', 'c_p1', 'c_n1', 'c_p2', 'c_n2')
+BSI_PLACEMENTS = ('none', 'valve', 'motion')
+FORCE_RATE_SOURCES = ('required', 'reference')
+
+
+@dataclass(frozen=True)
+class VdcGains:
+    """Feedback gains (Table 4.1 where it gives them).
+
+    Attributes:
+        lam: lambda, position feedback [1/s].
+        k_v: velocity feedback k_O + k_B2 [N m s/rad] (not in Table 4.1).
+        k_fp: pressure-force feedback [m^2/(N s)].
+        k_x: piston velocity feedback [m].
+        gma_sigma: sigma of the pressure GMA filter (4.2).
+        u_max: valve command limit [V].
+        force_rate_source: what the Harrison-Stoten derivative f_pr_dot is taken of:
+            'required' differentiates f_pr itself (the thesis's wording); 'reference'
+            differentiates f_pr evaluated on the reference (theta_d, w_d, alpha_d), which
+            carries no encoder noise (see the README's tuning notes).
+    """
+
+    lam: float = 5.0
+    k_v: float = 2000.0
+    k_fp: float = 6.0e-8
+    k_x: float = 2.0e-2
+    gma_sigma: float = 0.6
+    u_max: float = 10.0
+    force_rate_source: str = 'reference'
+
+    def validate(self) -> VdcGains:
+        """Raise ControllerError naming an invalid gain and its range."""
+        for name in ('lam', 'k_fp', 'u_max'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ControllerError(f'vdc.{name} = {value!r}: must be finite and > 0')
+        for name in ('k_v', 'k_x'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ControllerError(f'vdc.{name} = {value!r}: must be finite and >= 0')
+        if not 0.0 < self.gma_sigma <= 1.0:
+            raise ControllerError(f'vdc.gma_sigma = {self.gma_sigma!r}: must lie in (0, 1]')
+        if self.force_rate_source not in FORCE_RATE_SOURCES:
+            raise ControllerError(f'vdc.force_rate_source = {self.force_rate_source!r}: '
+                                  f'must be one of {FORCE_RATE_SOURCES}')
+        return self
+
+
+@dataclass(frozen=True)
+class VdcModel:
+    """The controller's nominal model (Appendix B plus the load of 1.3).
+
+    Attributes:
+        inertia: J_O + J_p about the shaft [kg m^2].
+        gravity_moment: m g l of the hanging arm [N m].
+        hanging_angle: theta_h, shaft angle of the vertical arm [rad].
+        coulomb: T_C [N m].
+        viscous: b [N m s/rad].
+        friction_velocity: w_eps of the friction regressor [rad/s].
+        inv_bulk_modulus: 1/beta [1/Pa].
+        valve: valve and chamber model (theta_v, areas, dead volumes, r).
+    """
+
+    inertia: float = 153.23
+    gravity_moment: float = 1532.6
+    hanging_angle: float = 12.0 / RAD2DEG
+    coulomb: float = 20.0
+    viscous: float = 100.0
+    friction_velocity: float = 2.0e-3
+    inv_bulk_modulus: float = 1.0 / 1.2e9
+    valve: ValveModel = field(default_factory=ValveModel)
+
+    def validate(self) -> VdcModel:
+        """Raise ControllerError for a non-physical value."""
+        for name in ('inertia', 'friction_velocity', 'inv_bulk_modulus'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ControllerError(f'model.{name} = {value!r}: must be finite and > 0')
+        for name in ('gravity_moment', 'coulomb', 'viscous'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ControllerError(f'model.{name} = {value!r}: must be finite and >= 0')
+        self.valve.validate()
+        return self
+
+    def estimates(self) -> list[float]:
+        """Nominal values in ``ESTIMATE_NAMES`` order."""
+        v = self.valve
+        return [self.inertia, self.gravity_moment, self.coulomb, self.viscous,
+                self.inv_bulk_modulus, v.area_a, v.area_b, v.c_p1, v.c_n1, v.c_p2, v.c_n2]
+
+
+@dataclass(frozen=True)
+class VdcAdaptation:
+    """P-function adaptation (2.24) of the VDC estimates.
+
+    Attributes:
+        enabled: adapt online (False in the thesis presets).
+        rho: update gain per estimate, in ``ESTIMATE_NAMES`` order [unit^2 / (unit of s)].
+        lower_ratio: lower bound as a fraction of the nominal value.
+        upper_ratio: upper bound as a multiple of the nominal value.
+    """
+
+    enabled: bool = False
+    rho: tuple[float, ...] = (2.0e3, 1.0e4, 2.0e2, 1.0e4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    lower_ratio: float = 0.5
+    upper_ratio: float = 1.5
+
+    def validate(self) -> VdcAdaptation:
+        """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
+        if len(self.rho) != len(ESTIMATE_NAMES):
+            raise ControllerError(f'adaptation.rho needs {len(ESTIMATE_NAMES)} entries')
+        for name, rho in zip(ESTIMATE_NAMES, self.rho):
+            if not (math.isfinite(rho) and rho >= 0.0):
+                raise ControllerError(f'adaptation.rho[{name}] = {rho!r}: must be >= 0')
+        check_bounds('adaptation nominal (ratio 1)', 1.0, self.lower_ratio, self.upper_ratio)
+        if self.lower_ratio < 0.0:
+            raise ControllerError('adaptation.lower_ratio must be >= 0')
+        return self
+
+
+@dataclass(frozen=True)
+class VdcConfig:
+    """Everything a VDC controller needs.
+
+    Attributes:
+        gains: feedback gains.
+        model: nominal model.
+        adaptation: VDC parameter adaptation.
+        bsi_placement: 'none', 'valve' (thesis, App. C/D) or 'motion'.
+        bsi: adaptive backlash inverse settings for the valve placement.
+        motion_bsi: adaptive backlash inverse settings for the motion placement.
+    """
+
+    gains: VdcGains = field(default_factory=VdcGains)
+    model: VdcModel = field(default_factory=VdcModel)
+    adaptation: VdcAdaptation = field(default_factory=VdcAdaptation)
+    bsi_placement: str = 'none'
+    bsi: BacklashInverseGains = field(default_factory=BacklashInverseGains)
+    motion_bsi: MotionBacklashGains = field(default_factory=MotionBacklashGains)
+
+    def validate(self) -> VdcConfig:
+        """Validate every part."""
+        if self.bsi_placement not in BSI_PLACEMENTS:
+            raise ControllerError(
+                f'bsi_placement = {self.bsi_placement!r}: must be one of {BSI_PLACEMENTS}')
+        self.gains.validate()
+        self.model.validate()
+        self.adaptation.validate()
+        self.bsi.validate()
+        self.motion_bsi.validate()
+        return self
+
+    def replace(self, **changes: object) -> VdcConfig:
+        """Validated copy with fields changed."""
+        return replace(self, **changes).validate()  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class VdcOutput:
+    """Every term of one VDC tick, so that a log or bag explains itself.
+
+    Attributes:
+        u: valve command sent [V].
+        u_d: valve command before the backlash inverse [V].
+        error: theta_d - theta [rad].
+        omega: Harrison-Stoten shaft velocity [rad/s].
+        omega_r, omega_r_dot: required velocity [rad/s] and its derivative [rad/s^2].
+        tau_r: required actuation torque incl. friction compensation [N m].
+        f_pr, f_p: required and measured pressure force [N].
+        f_pr_dot: Harrison-Stoten derivative of f_pr [N/s].
+        u_fd: required valve flow function [m^2/s].
+        feasible: (3.65)-(3.66) held.
+        saturated: the command hit the valve limit.
+        theta_b: backlash inverse estimate (m c_r, m, m c_l), or None.
+        backlash_offset: motion-placement offset [rad] (0 otherwise).
+        estimates: VDC parameter estimates in ``ESTIMATE_NAMES`` order.
+    """
+
+    u: float
+    u_d: float
+    error: float
+    omega: float
+    omega_r: float
+    omega_r_dot: float
+    tau_r: float
+    f_pr: float
+    f_p: float
+    f_pr_dot: float
+    u_fd: float
+    feasible: bool
+    saturated: bool
+    theta_b: tuple[float, float, float] | None
+    backlash_offset: float
+    estimates: tuple[float, ...]
+
+
+class VdcController:
+    """VDC of the rig with optional backlash inverse and parameter adaptation."""
+
+    def __init__(self, config: VdcConfig, dt: float) -> None:
+        self.config = config.validate()
+        if not dt > 0.0:
+            raise ControllerError(f'dt = {dt!r} must be > 0')
+        self.dt = dt
+        self._hs_theta = HarrisonStotenDerivative()
+        self._hs_force = HarrisonStotenDerivative()
+        sigma = config.gains.gma_sigma
+        self._gma = (GmaFilter(sigma), GmaFilter(sigma), GmaFilter(sigma))
+        self._bsi = (AdaptiveBacklashInverse(config.bsi, dt)
+                     if config.bsi_placement == 'valve' else None)
+        self._motion_bsi = (MotionBacklashInverse(config.motion_bsi, dt)
+                            if config.bsi_placement == 'motion' else None)
+        nominal = config.model.estimates()
+        self._nominal = tuple(nominal)
+        self.reset()
+
+    def reset(self) -> None:
+        """Return to the initial estimates and empty filters."""
+        self._hs_theta.reset()
+        self._hs_force.reset()
+        for gma in self._gma:
+            gma.reset()
+        if self._bsi is not None:
+            self._bsi.reset()
+        if self._motion_bsi is not None:
+            self._motion_bsi.reset()
+        self.estimates = list(self._nominal)
+
+    @property
+    def backlash_inverse(self) -> AdaptiveBacklashInverse | None:
+        """The valve-placement backlash inverse, if configured."""
+        return self._bsi
+
+    def _valve_model(self) -> ValveModel:
+        e = self.estimates
+        if not self.config.adaptation.enabled:
+            return self.config.model.valve
+        return replace(self.config.model.valve, area_a=e[5], area_b=e[6], c_p1=e[7],
+                       c_n1=e[8], c_p2=e[9], c_n2=e[10])
+
+    def update(self, reference: Reference, sample: Sample, dt: float) -> VdcOutput:
+        """Compute the valve command for this period (laws in the module docstring)."""
+        cfg = self.config
+        g = cfg.gains
+        m = cfg.model
+        est = self.estimates
+        theta = sample.theta
+        omega = self._hs_theta.update(theta, dt)
+        p_a = self._gma[0].update(sample.p_a)
+        p_b = self._gma[1].update(sample.p_b)
+        p_s = self._gma[2].update(sample.p_s)
+        error = reference.theta - theta
+        omega_r = reference.omega + g.lam * error
+        omega_r_dot = reference.alpha + g.lam * (reference.omega - omega)
+        omega_err = omega_r - omega
+        y_gravity = math.sin(theta - m.hanging_angle)
+        y_coulomb = math.tanh(omega_r / m.friction_velocity)
+        tau_r = (est[0] * omega_r_dot + est[1] * y_gravity + est[2] * y_coulomb
+                 + est[3] * omega_r + g.k_v * omega_err)
+        valve = self._valve_model()
+        r = valve.transmission_ratio
+        f_pr = tau_r / r
+        f_p = valve.area_a * p_a - valve.area_b * p_b
+        # The model torque evaluated on the reference: smooth, free of encoder noise.
+        tau_ref = (est[0] * reference.alpha
+                   + est[1] * math.sin(reference.theta - m.hanging_angle)
+                   + est[2] * math.tanh(reference.omega / m.friction_velocity)
+                   + est[3] * reference.omega)
+        f_pr_dot = self._hs_force.update(
+            tau_ref / r if g.force_rate_source == 'reference' else f_pr, dt)
+        lengths = valve.chamber_lengths(theta)
+        y_dot = r * omega
+        y_c = (f_pr_dot, y_dot / lengths[0], y_dot / lengths[1])
+        u_fd = (est[4] * y_c[0] + est[5] * y_c[1] + est[6] * y_c[2]
+                + g.k_fp * (f_pr - f_p) + g.k_x * r * omega_err)
+        motion = self._motion_bsi
+        if motion is not None:
+            offset_rate = motion.offset_rate(tau_ref, dt)
+            u_fd += r * offset_rate * (valve.area_a / lengths[0] + valve.area_b / lengths[1])
+        s, feasible = valve_inverse.invert(u_fd, p_a, p_b, p_s, lengths, valve)
+        u_d = max(-g.u_max, min(g.u_max, s))
+        theta_b = None
+        v = u_d
+        if self._bsi is not None:
+            v = self._bsi.inverse(u_d)
+            self._bsi.adapt(-error * RAD2DEG)
+            theta_b = (self._bsi.theta_b[0], self._bsi.theta_b[1], self._bsi.theta_b[2])
+        elif motion is not None:
+            motion.adapt(-error * RAD2DEG)
+            theta_b = motion.theta_b
+        u = max(-g.u_max, min(g.u_max, v))
+        if cfg.adaptation.enabled:
+            # Desired-compensation regressors (reference signals in Y, module docstring).
+            force_err = f_pr - f_p
+            y_v = valve_inverse.valve_regressor(u_d, p_a, p_b, p_s, lengths, valve)
+            y_dot_d = r * reference.omega
+            drive = (reference.alpha * omega_err,
+                     math.sin(reference.theta - m.hanging_angle) * omega_err,
+                     math.tanh(reference.omega / m.friction_velocity) * omega_err,
+                     reference.omega * omega_err, force_err * y_c[0],
+                     force_err * y_dot_d / lengths[0], force_err * y_dot_d / lengths[1],
+                     -force_err * y_v[0], -force_err * y_v[1], -force_err * y_v[2],
+                     -force_err * y_v[3])
+            ad = cfg.adaptation
+            for i, s_i in enumerate(drive):
+                nominal = self._nominal[i]
+                est[i] = projected_step(est[i], s_i, ad.rho[i], ad.lower_ratio * nominal,
+                                        ad.upper_ratio * nominal, dt)
+        return VdcOutput(
+            u=u, u_d=u_d, error=error, omega=omega, omega_r=omega_r, omega_r_dot=omega_r_dot,
+            tau_r=tau_r, f_pr=f_pr, f_p=f_p, f_pr_dot=f_pr_dot, u_fd=u_fd, feasible=feasible,
+            saturated=abs(v) >= g.u_max, theta_b=theta_b,
+            backlash_offset=motion.offset if motion is not None else 0.0,
+            estimates=tuple(est))
