@@ -14,7 +14,10 @@ setup(
     zip_safe=True,
     maintainer='Hydraulic VDC maintainers',
     maintainer_email='maintainers@hydraulic-vdc.org',
-    description='Physical model of the helical-spline hydraulic rotary actuator (Eckart E3.150-360, Rexroth 4WRPEH) with backlash, and its simulator.',
+    description=(
+        'Physical model of the helical-spline hydraulic rotary actuator (Eckart '
+        'E3.150-360, Rexroth 4WRPEH) with backlash, and its simulator.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': []},

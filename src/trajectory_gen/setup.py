@@ -14,7 +14,10 @@ setup(
     zip_safe=True,
     maintainer='Hydraulic VDC maintainers',
     maintainer_email='maintainers@hydraulic-vdc.org',
-    description='Reference profiles (thesis sine, step, quintic step, chirp, multi-sine) as pure functions of time.',
+    description=(
+        'Reference profiles (thesis sine, step, quintic step, chirp, '
+        'multi-sine) as pure functions of time.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': []},

@@ -14,7 +14,10 @@ setup(
     zip_safe=True,
     maintainer='Hydraulic VDC maintainers',
     maintainer_email='maintainers@hydraulic-vdc.org',
-    description='Experiments that wire the plant, controllers and trajectories together: the offline thesis experiment.',
+    description=(
+        'Experiments that wire the plant, controllers and trajectories '
+        'together: the offline thesis experiment.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': []},

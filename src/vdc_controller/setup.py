@@ -14,7 +14,10 @@ setup(
     zip_safe=True,
     maintainer='Hydraulic VDC maintainers',
     maintainer_email='maintainers@hydraulic-vdc.org',
-    description='Virtual decomposition control with an adaptive backlash inverse (Tao and Kokotovic), and the Ziegler-Nichols PID baseline.',
+    description=(
+        'Virtual decomposition control with an adaptive backlash inverse (Tao '
+        'and Kokotovic), and the Ziegler-Nichols PID baseline.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': []},

@@ -8,7 +8,8 @@ The tests check that both paths give the same numbers.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, TypeVar
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 F = TypeVar('F', bound=Callable[..., Any])
 

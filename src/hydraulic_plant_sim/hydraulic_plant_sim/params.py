@@ -17,8 +17,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -132,7 +133,7 @@ class PlantParams:
 
     @property
     def gravity_torque_amplitude(self) -> float:
-        """m g l of the hanging arm: tau_g = m g l sin(theta - theta_hang) [N m]."""
+        """M g l of the hanging arm: tau_g = m g l sin(theta - theta_hang) [N m]."""
         moment = self.load_mass * self.arm_length + 0.5 * self.arm_mass * self.arm_length
         return moment * self.gravity
 

@@ -210,7 +210,7 @@ class MultiSine:
         theta = self.bias
         omega = 0.0
         alpha = 0.0
-        for a, f, ph in zip(self.amplitudes, self.frequencies, self.phases):
+        for a, f, ph in zip(self.amplitudes, self.frequencies, self.phases, strict=False):
             w = 2.0 * math.pi * f
             s = math.sin(w * t + ph)
             theta += a * s

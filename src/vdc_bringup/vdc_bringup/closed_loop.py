@@ -7,10 +7,11 @@ hold it for dt while the plant integrates. No clock is read: ``t_k = k dt``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
+
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from trajectory_gen import Profile
 from vdc_controller.pid import PidController

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+
 from hydraulic_plant_sim import PlantParams
 from trajectory_gen import Profile, make_profile
 from vdc_controller.presets import flatten

@@ -18,15 +18,16 @@ import math
 import multiprocessing
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
-from vdc_controller.metrics import tracking_metrics
-from vdc_controller.presets import make_controller
 
 from vdc_bringup import closed_loop, config
+from vdc_controller.metrics import tracking_metrics
+from vdc_controller.presets import make_controller
 
 # The four controllers the issue and the controller node's ``law`` parameter name.
 MAIN_RUNS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
@@ -53,7 +54,7 @@ RUNS = (
     RunSpec('vdc_adaptive', 'vdc_adaptive',
             description='VDC + backlash inverse + P-function parameter adaptation'),
     RunSpec('vdc_bsi_valve', 'vdc_bsi', {'bsi_placement': 'valve'},
-            description="VDC + adaptive backlash inverse on the valve signal (thesis App. D)"),
+            description='VDC + adaptive backlash inverse on the valve signal (thesis App. D)'),
     RunSpec('vdc_eq3_20', 'vdc',
             {'model.gravity_moment': 0.0, 'model.coulomb': 0.0, 'model.viscous': 0.0},
             description='VDC with (3.20) as printed: J w_r_dot only, no gravity/friction'),
@@ -130,7 +131,8 @@ def thesis_comparison(summary: dict[str, dict[str, Any]]) -> str:
             '[deg] |', '|---|---|---|']
     for name, rig in THESIS_MAX_ERROR_DEG.items():
         if name in summary:
-            rows.append(f"| {name} | {rig:.3f} | {summary[name]['steady_max_abs_error_deg']:.3f} |")
+            simulated = summary[name]['steady_max_abs_error_deg']
+            rows.append(f'| {name} | {rig:.3f} | {simulated:.3f} |')
     sim = {k: summary[k]['steady_max_abs_error_deg'] for k in THESIS_MAX_ERROR_DEG
            if k in summary}
     if len(sim) == 3:

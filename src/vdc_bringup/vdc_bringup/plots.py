@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import matplotlib
 
@@ -31,9 +31,12 @@ def _turning_point_window(t: np.ndarray, theta_d: np.ndarray, span: float = 1.2
 
 
 def run_figure(name: str, log: Mapping[str, np.ndarray], path: Path) -> Path:
-    """One figure per run: tracking and zoom (4.2/4.4/4.8), error (4.3/4.5/4.9), valve
-    before/after the inverse (C.1/C.4/C.7/C.8), pressures (C.2/C.5/C.9), velocity
-    (C.3/C.6/C.10) and theta_b (4.6)."""
+    """One multi-panel figure per run, equivalent to the thesis's per-controller figures.
+
+    Panels: tracking and zoom (4.2/4.4/4.8), error (4.3/4.5/4.9), valve signal before and
+    after the inverse (C.1/C.4/C.7/C.8), pressures (C.2/C.5/C.9), velocity (C.3/C.6/C.10)
+    and theta_b (4.6).
+    """
     d = _decimate(log, 5)
     t = d['t']
     fig, axes = plt.subplots(4, 2, figsize=(13, 12))

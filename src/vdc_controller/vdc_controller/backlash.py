@@ -115,7 +115,8 @@ class BacklashInverseGains:
         for i, omega in enumerate(self.gamma):
             if not 0.0 < omega < 2.0:
                 raise ControllerError(f'bsi.gamma[{i}] = {omega!r}: must lie in (0, 2)')
-        for i, (init, lo, hi) in enumerate(zip(self.theta_b0, self.lower, self.upper)):
+        bounds = zip(self.theta_b0, self.lower, self.upper, strict=True)
+        for i, (init, lo, hi) in enumerate(bounds):
             check_bounds(f'bsi.theta_b0[{i}]', init, lo, hi)
         return self
 

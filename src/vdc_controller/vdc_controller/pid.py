@@ -21,8 +21,8 @@ sine) is what a 0.1 V/deg gain gives on this valve and actuator; see ``presets.p
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 from vdc_controller.errors import ControllerError
 from vdc_controller.signal import HarrisonStotenDerivative

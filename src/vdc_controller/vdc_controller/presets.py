@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
 from vdc_controller.errors import ControllerError
@@ -80,7 +81,7 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
             raise ControllerError(f'{name} = {value!r}: must be a list of {len(default)} '
                                   'numbers')
         return tuple(_coerce(f'{name}[{i}]', v, d) for i, (v, d) in
-                     enumerate(zip(value, default)))
+                     enumerate(zip(value, default, strict=False)))
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ControllerError(f'{name} = {value!r}: must be a number')
     return float(value)

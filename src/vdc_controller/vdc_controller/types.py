@@ -20,8 +20,9 @@ class Reference(NamedTuple):
 
 
 class Sample(Protocol):
-    """A sensor sample: anything with these attributes (the plant's ``Measurement``,
-    a hardware bridge's reading, a replayed message).
+    """A sensor sample: anything with these attributes.
+
+    The plant's ``Measurement``, a hardware bridge's reading and a replayed message all fit.
 
     Attributes:
         theta: shaft angle [rad].

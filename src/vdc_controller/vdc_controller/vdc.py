@@ -63,7 +63,11 @@ from dataclasses import dataclass, field, replace
 
 from vdc_controller import valve_inverse
 from vdc_controller.backlash import (
-    AdaptiveBacklashInverse, BacklashInverseGains, MotionBacklashGains, MotionBacklashInverse)
+    AdaptiveBacklashInverse,
+    BacklashInverseGains,
+    MotionBacklashGains,
+    MotionBacklashInverse,
+)
 from vdc_controller.errors import ControllerError
 from vdc_controller.projection import check_bounds, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
@@ -186,7 +190,7 @@ class VdcAdaptation:
         """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
         if len(self.rho) != len(ESTIMATE_NAMES):
             raise ControllerError(f'adaptation.rho needs {len(ESTIMATE_NAMES)} entries')
-        for name, rho in zip(ESTIMATE_NAMES, self.rho):
+        for name, rho in zip(ESTIMATE_NAMES, self.rho, strict=False):
             if not (math.isfinite(rho) and rho >= 0.0):
                 raise ControllerError(f'adaptation.rho[{name}] = {rho!r}: must be >= 0')
         check_bounds('adaptation nominal (ratio 1)', 1.0, self.lower_ratio, self.upper_ratio)
