@@ -1,0 +1,27 @@
+"""Parameter files load and bad files fail with a clear error."""
+
+import pytest
+
+from trajectory_gen import ThesisSine
+from vdc_bringup import config
+
+
+def test_config_files_load():
+    assert config.plant_params().supply_pressure == 100e5
+    assert config.controller_parameters()['law'] == 'vdc_bsi'
+    profile = config.reference_profile()
+    assert isinstance(profile, ThesisSine)
+    for t in (0.0, 1.0, 2.5):
+        assert profile(t) == pytest.approx(ThesisSine()(t), abs=1e-8)
+
+
+def test_missing_section_and_bad_file(tmp_path):
+    path = tmp_path / 'x.yaml'
+    path.write_text('other_node:\n  ros__parameters: {a: 1}\n')
+    with pytest.raises(config.ConfigError, match='vdc_controller.ros__parameters'):
+        config.controller_parameters(path)
+    path.write_text('a: [1, 2\n')
+    with pytest.raises(config.ConfigError, match='x.yaml'):
+        config.controller_parameters(path)
+    with pytest.raises(config.ConfigError):
+        config.controller_parameters(tmp_path / 'missing.yaml')

@@ -1,0 +1,95 @@
+"""VDC laws of chapter 3 against their equations, and the adaptation's bounds."""
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from vdc_controller import valve_inverse as vi
+from vdc_controller.errors import ControllerError
+from vdc_controller.types import Reference, SensorSample
+from vdc_controller.vdc import (
+    ESTIMATE_NAMES,
+    VdcAdaptation,
+    VdcConfig,
+    VdcController,
+    VdcGains,
+    VdcModel,
+)
+
+DT = 1e-3
+
+
+def steady_controller(config: VdcConfig, theta: float, p_a: float, p_b: float,
+                      p_s: float) -> tuple[VdcController, SensorSample]:
+    """Controller whose filters have seen a constant sample for 10 periods."""
+    ctrl = VdcController(config, DT)
+    s = SensorSample(theta, p_a, p_b, p_s)
+    for _ in range(10):
+        ctrl.update(Reference(theta, 0.0, 0.0), s, DT)
+    return ctrl, s
+
+
+def test_required_velocity_and_force_follow_the_equations():
+    cfg = VdcConfig().validate()
+    theta, p_a, p_b, p_s = 0.25, 6.0e6, 4.5e6, 1.0e7
+    ctrl, s = steady_controller(cfg, theta, p_a, p_b, p_s)
+    ref = Reference(0.26, 0.1, -0.2)
+    out = ctrl.update(ref, s, DT)
+    g, m, v = cfg.gains, cfg.model, cfg.model.valve
+    e = 0.26 - theta
+    assert out.error == pytest.approx(e)
+    assert out.omega == pytest.approx(0.0)  # constant angle: HS gives 0
+    assert out.omega_r == pytest.approx(0.1 + g.lam * e)  # 2.7.3, stable sign
+    assert out.omega_r_dot == pytest.approx(-0.2 + g.lam * 0.1)
+    tau = (m.inertia * out.omega_r_dot + m.gravity_moment * math.sin(theta - m.hanging_angle)
+           + m.coulomb * math.tanh(out.omega_r / m.friction_velocity)
+           + m.viscous * out.omega_r + g.k_v * out.omega_r)
+    assert out.tau_r == pytest.approx(tau, rel=1e-12)
+    assert out.f_pr == pytest.approx(tau / v.transmission_ratio)  # (3.23), (3.59)
+    assert out.f_p == pytest.approx(v.area_a * p_a - v.area_b * p_b)
+    lengths = v.chamber_lengths(theta)
+    u_fd = (m.inv_bulk_modulus * out.f_pr_dot + g.k_fp * (out.f_pr - out.f_p)
+            + g.k_x * v.transmission_ratio * out.omega_r)  # (3.60), y_dot = 0
+    assert out.u_fd == pytest.approx(u_fd, rel=1e-12)
+    # The command is the valve inverse (3.61) of u_fd.
+    s_expected, _ = vi.invert(u_fd, p_a, p_b, p_s, lengths, v)
+    assert out.u_d == pytest.approx(max(-10.0, min(10.0, s_expected)))
+    assert out.theta_b is None and out.u == out.u_d
+
+
+def test_positive_error_drives_positive_command():
+    cfg = VdcConfig(model=VdcModel(gravity_moment=0.0)).validate()
+    ctrl, s = steady_controller(cfg, 0.2, 5.0e6, 4.25e6, 1.0e7)
+    assert ctrl.update(Reference(0.21, 0.0, 0.0), s, DT).u > 0.0
+    ctrl, s = steady_controller(cfg, 0.2, 5.0e6, 4.25e6, 1.0e7)
+    assert ctrl.update(Reference(0.19, 0.0, 0.0), s, DT).u < 0.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.tuples(st.floats(-0.5, 0.8), st.floats(0, 2.5e7), st.floats(0, 2.5e7),
+                          st.floats(-2.0, 2.0)), min_size=1, max_size=200))
+def test_adaptive_estimates_stay_in_their_bounds(samples):
+    ad = VdcAdaptation(enabled=True, rho=tuple([1e6] * len(ESTIMATE_NAMES)))
+    cfg = VdcConfig(adaptation=ad, bsi_placement='motion').validate()
+    ctrl = VdcController(cfg, DT)
+    nominal = cfg.model.estimates()
+    for theta, p_a, p_b, w in samples:
+        out = ctrl.update(Reference(0.2, w, -w), SensorSample(theta, p_a, p_b, 1e7), DT)
+        assert math.isfinite(out.u) and abs(out.u) <= 10.0
+        for est, nom in zip(out.estimates, nominal, strict=True):
+            assert 0.5 * nom <= est <= 1.5 * nom
+
+
+@pytest.mark.parametrize('config, words', [
+    (VdcConfig(gains=VdcGains(lam=-1.0)), 'vdc.lam'),
+    (VdcConfig(gains=VdcGains(k_fp=0.0)), 'vdc.k_fp'),
+    (VdcConfig(gains=VdcGains(force_rate_source='x')), 'force_rate_source'),
+    (VdcConfig(bsi_placement='shaft'), 'bsi_placement'),
+    (VdcConfig(model=VdcModel(inertia=0.0)), 'model.inertia'),
+    (VdcConfig(adaptation=VdcAdaptation(lower_ratio=1.2)), 'adaptation'),
+])
+def test_invalid_configuration_is_named(config, words):
+    with pytest.raises(ControllerError, match=words):
+        config.validate()
