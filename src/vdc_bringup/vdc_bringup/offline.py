@@ -73,12 +73,15 @@ def _progress_printer(name: str, duration: float) -> Any:
 
 
 def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
-            quiet: bool = False) -> tuple[str, dict[str, Any], dict[str, np.ndarray], float]:
+            quiet: bool = False, plant_overrides: dict[str, Any] | None = None
+            ) -> tuple[str, dict[str, Any], dict[str, np.ndarray], float]:
     """Simulate one run; return its name, summary entry, log and wall time [s]."""
     flat = config.controller_parameters()
     flat.update(spec.overrides)
     controller = make_controller(spec.law, flat, dt)
     plant = config.plant_params()
+    if plant_overrides:
+        plant = plant.replace(**plant_overrides)
     profile = config.reference_profile()
     progress = None if quiet else _progress_printer(spec.name, duration)
     start = time.perf_counter()
@@ -147,11 +150,16 @@ def thesis_comparison(summary: dict[str, dict[str, Any]]) -> str:
 
 def run_experiment(duration: float, out: Path, dt: float = 1e-3,
                    runs: Sequence[RunSpec] = RUNS, workers: int = 2, plots: bool = True,
-                   quiet: bool = False) -> dict[str, dict[str, Any]]:
-    """Run ``runs`` for ``duration`` s each; write summary, table, logs and figures."""
+                   quiet: bool = False, plant_overrides: dict[str, Any] | None = None
+                   ) -> dict[str, dict[str, Any]]:
+    """Run ``runs`` for ``duration`` s each; write summary, table, logs and figures.
+
+    ``plant_overrides`` changes plant parameters (by ``PlantParams`` field name) for a
+    sensitivity study; the controllers keep their configured models.
+    """
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    jobs = [(spec, duration, dt, out, quiet) for spec in runs]
+    jobs = [(spec, duration, dt, out, quiet, plant_overrides) for spec in runs]
     if workers > 1:
         with multiprocessing.get_context('fork').Pool(workers) as pool:
             results = pool.starmap(run_one, jobs)
@@ -184,6 +192,19 @@ def run_experiment(duration: float, out: Path, dt: float = 1e-3,
     return summary
 
 
+def _parse_value(text: str) -> bool | int | float | str:
+    """'true'/'false', an integer or a float; anything else stays a string."""
+    lowered = text.strip().lower()
+    if lowered in ('true', 'false'):
+        return lowered == 'true'
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -194,13 +215,36 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--dt', type=float, default=1e-3, help='control period [s]')
     parser.add_argument('--workers', type=int, default=2, help='worker processes')
     parser.add_argument('--no-plots', action='store_true', help='skip the figures')
+    parser.add_argument('--only', default='', help='comma-separated run names (default: all)')
+    parser.add_argument('--set-plant', action='append', default=[], metavar='NAME=VALUE',
+                        help='override a plant parameter (repeatable), e.g. '
+                        'supply_pressure=5e6')
     args = parser.parse_args(argv)
+    overrides: dict[str, Any] = {}
+    for item in args.set_plant:
+        name, sep, value = item.partition('=')
+        if not sep:
+            parser.error(f'--set-plant {item!r}: expected NAME=VALUE')
+        overrides[name] = _parse_value(value)
+    runs = RUNS
+    if args.only:
+        wanted = args.only.split(',')
+        unknown = sorted(set(wanted) - {spec.name for spec in RUNS})
+        if unknown:
+            parser.error(f'--only: unknown runs {unknown}; known: {[s.name for s in RUNS]}')
+        runs = tuple(spec for spec in RUNS if spec.name in wanted)
     if not (args.duration > 0.0 and math.isfinite(args.duration)):
         parser.error('--duration must be a positive number of seconds')
     if not 0.0 < args.dt <= 0.01:
         parser.error('--dt must lie in (0, 0.01] s')
-    run_experiment(args.duration, args.out, args.dt, workers=max(1, args.workers),
-                   plots=not args.no_plots)
+    try:
+        from hydraulic_plant_sim import PlantParams
+
+        PlantParams.from_mapping(overrides)
+    except ValueError as exc:
+        parser.error(f'--set-plant: {exc}')
+    run_experiment(args.duration, args.out, args.dt, runs=runs, workers=max(1, args.workers),
+                   plots=not args.no_plots, plant_overrides=overrides or None)
     return 0
 
 

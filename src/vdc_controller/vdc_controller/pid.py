@@ -143,8 +143,8 @@ def oscillation_metrics(t: Sequence[float], y: Sequence[float]) -> tuple[float, 
         return 0.0, math.nan
     amps = [dev[i] for i in peaks]
     ratios = [amps[i + 1] / amps[i] for i in range(len(amps) - 1) if amps[i] > 0.0]
-    ratio = math.exp(sum(math.log(max(r, 1e-12)) for r in ratios) / len(ratios))
-    period = (t[peaks[-1]] - t[peaks[0]]) / (len(peaks) - 1)
+    ratio = math.exp(sum(math.log(max(float(r), 1e-12)) for r in ratios) / len(ratios))
+    period = float(t[peaks[-1]] - t[peaks[0]]) / (len(peaks) - 1)
     return ratio, period
 
 
