@@ -2,6 +2,9 @@
 trajectory_gen:
   ros__parameters:
     profile: sine                   # thesis (4.9)
+    mode: lockstep                  # lockstep (driven by /clock) | realtime; issue 3
+    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
+    lookahead: 0                    # [ticks] estimate: 0 gives exactly one reference per tick (issue 3)
     sine:
       amplitude: 0.17453293         # [rad] thesis (4.9): 10 deg
       bias: 0.20943951              # [rad] thesis (4.9): 12 deg

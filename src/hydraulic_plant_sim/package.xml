@@ -10,6 +10,11 @@
     <exec_depend>python3-numpy</exec_depend>
     <exec_depend>python3-yaml</exec_depend>
 
+    <exec_depend>rclpy</exec_depend>
+    <exec_depend>rosgraph_msgs</exec_depend>
+    <exec_depend>vdc_interfaces</exec_depend>
+    <exec_depend>vdc_ros_common</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>

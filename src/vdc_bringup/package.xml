@@ -12,6 +12,13 @@
     <exec_depend>trajectory_gen</exec_depend>
     <exec_depend>python3-matplotlib</exec_depend>
 
+    <exec_depend>rclpy</exec_depend>
+    <exec_depend>vdc_interfaces</exec_depend>
+    <exec_depend>vdc_ros_common</exec_depend>
+    <exec_depend>ament_index_python</exec_depend>
+    <exec_depend>launch</exec_depend>
+    <exec_depend>launch_ros</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -20,5 +20,7 @@ setup(
     ),
     license='Apache-2.0',
     tests_require=['pytest'],
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': [
+        'vdc_controller = vdc_controller.controller_node:main',
+    ]},
 )

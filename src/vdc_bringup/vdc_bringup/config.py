@@ -23,7 +23,24 @@ from trajectory_gen import Profile, make_profile
 from vdc_controller.presets import flatten
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
-CONFIG_DIR = Path(os.environ.get('VDC_CONFIG_DIR', REPO_ROOT / 'config'))
+
+
+def _config_dir() -> Path:
+    """``$VDC_CONFIG_DIR``, else the source tree's ``config/``, else the installed share."""
+    if 'VDC_CONFIG_DIR' in os.environ:
+        return Path(os.environ['VDC_CONFIG_DIR'])
+    source = REPO_ROOT / 'config'
+    if (source / 'plant.yaml').exists():
+        return source
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        return Path(get_package_share_directory('vdc_bringup')) / 'config'
+    except (ImportError, LookupError, OSError):
+        return source
+
+
+CONFIG_DIR = _config_dir()
 
 
 class ConfigError(ValueError):
@@ -51,7 +68,8 @@ def load_node_parameters(path: Path | str, node: str) -> dict[str, Any]:
 def plant_params(path: Path | str | None = None) -> PlantParams:
     """Validated plant parameters from ``config/plant.yaml`` (or ``path``)."""
     path = CONFIG_DIR / 'plant.yaml' if path is None else path
-    return PlantParams.from_mapping(load_node_parameters(path, 'hydraulic_plant_sim'))
+    flat = load_node_parameters(path, 'hydraulic_plant_sim')
+    return PlantParams.from_mapping({k: v for k, v in flat.items() if not k.startswith('sim.')})
 
 
 def controller_parameters(path: Path | str | None = None) -> dict[str, Any]:

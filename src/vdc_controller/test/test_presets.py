@@ -59,7 +59,7 @@ def test_yaml_equals_code_defaults():
 
 def test_every_yaml_value_names_its_source():
     lines = [ln for ln in CONFIG.read_text().splitlines()
-             if re.match(r'\s+\w+:\s*\S', ln) and 'ros__parameters' not in ln]
+             if re.match(r'\s+\w+:\s*[^\s#]', ln) and 'ros__parameters' not in ln]
     missing = [ln.strip() for ln in lines if not SOURCE.search(ln)]
     assert not missing, f'values without a source: {missing}'
 

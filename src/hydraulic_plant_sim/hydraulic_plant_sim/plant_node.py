@@ -1,0 +1,206 @@
+"""ROS 2 node: the simulated rig. Maps parameters and topics onto ``HydraulicPlant``.
+
+Publishes ``encoder`` (vdc_interfaces/Encoder), ``pressures`` (ChamberPressures) and, in
+lock-step mode, ``/clock``; subscribes ``valve_command`` (ValveCommand). A hardware bridge
+replaces this node by publishing and subscribing the same topics and types.
+
+Modes (parameter ``sim.mode``):
+
+* ``lockstep``: simulated time. Tick k publishes /clock = k T and the samples stamped k T,
+  then waits for the command stamped k T, integrates one period and goes on. Nothing
+  depends on CPU load; the run ends after ``sim.duration`` and the node exits. Tick 0 waits
+  until ``sim.required_subscribers`` (``topic=count``) are in the graph.
+* ``realtime``: a 1 kHz wall-clock timer integrates one period with the last command held
+  and publishes the samples. A command older than ``sim.command_timeout`` counts as 0 V
+  (the valve's dead-man).
+
+Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml``
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from hydraulic_plant_sim.params import PlantParams
+from hydraulic_plant_sim.simulator import HydraulicPlant
+from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
+from vdc_ros_common import topics
+from vdc_ros_common.node_main import run_node
+from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.timeutil import period_ns, to_ns, to_time
+
+SIM_DEFAULTS = {
+    'sim.mode': 'lockstep',
+    'sim.control_period': 0.001,
+    'sim.duration': 120.0,
+    'sim.initial_angle': 0.20943951,
+    'sim.command_timeout': 0.02,
+    'sim.required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1'],
+}
+SIM_DESCRIPTIONS = {
+    'sim.mode': 'lockstep (simulated time, /clock) | realtime (wall clock, 1/period Hz)',
+    'sim.control_period': 'sample and control period T [s]',
+    'sim.duration': 'simulated time to run, 0 = until stopped [s]',
+    'sim.initial_angle': 'shaft angle at rest at t = 0 [rad]',
+    'sim.command_timeout': 'real-time dead-man: older commands count as 0 V [s]',
+    'sim.required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0',
+}
+
+
+def plant_defaults() -> dict[str, object]:
+    """PlantParams fields as flat parameter defaults."""
+    return {f.name: getattr(PlantParams(), f.name) for f in dataclasses.fields(PlantParams)}
+
+
+def parse_required(entries: list[str]) -> dict[str, int]:
+    """``['encoder=2', ...]`` -> ``{'encoder': 2}``.
+
+    Raises:
+        ParameterError: for an entry that is not ``topic=count`` with count >= 0.
+    """
+    required: dict[str, int] = {}
+    for entry in entries:
+        topic, sep, count = str(entry).partition('=')
+        if not sep or not topic or not count.strip().isdigit():
+            raise ParameterError(
+                f'sim.required_subscribers entry {entry!r}: expected topic=count')
+        required[topic.strip()] = int(count)
+    return required
+
+
+class PlantSimNode(Node):
+    """Simulated rig in lock-step or real-time mode."""
+
+    def __init__(self) -> None:
+        super().__init__('hydraulic_plant_sim')
+        values = declare_tree(self, {**SIM_DEFAULTS, **plant_defaults()}, SIM_DESCRIPTIONS)
+        self.mode = str(values.pop('sim.mode'))
+        if self.mode not in ('lockstep', 'realtime'):
+            raise ParameterError(f'sim.mode = {self.mode!r}: must be lockstep or realtime')
+        self.period = float(values.pop('sim.control_period'))
+        if not 0.0 < self.period <= 0.1:
+            raise ParameterError(f'sim.control_period = {self.period}: must lie in (0, 0.1] s')
+        duration = float(values.pop('sim.duration'))
+        if duration < 0.0:
+            raise ParameterError(f'sim.duration = {duration}: must be >= 0')
+        self.timeout = float(values.pop('sim.command_timeout'))
+        if not self.timeout > 0.0:
+            raise ParameterError(f'sim.command_timeout = {self.timeout}: must be > 0')
+        self.required = parse_required(values.pop('sim.required_subscribers'))
+        initial_angle = float(values.pop('sim.initial_angle'))
+        params = PlantParams.from_mapping(values)
+        self.plant = HydraulicPlant(params, theta0=initial_angle)
+        self.period_ns = period_ns(self.period)
+        self.ticks = int(round(duration / self.period)) if duration > 0.0 else 0
+        self.tick = 0
+        self.done = False
+        self.rejected = 0
+
+        self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
+        self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
+                                                  topics.DATA_QOS)
+        self.create_subscription(ValveCommand, topics.VALVE_COMMAND, self.on_command,
+                                 topics.DATA_QOS)
+        self.command = 0.0
+        self.command_wall = -math.inf
+        if self.mode == 'lockstep':
+            self.clock_pub = self.create_publisher(Clock, '/clock', topics.DATA_QOS)
+            self.started = False
+            self.ready_since: float | None = None
+            self.start_timer = self.create_timer(0.05, self.on_start_check)
+        else:
+            self.create_timer(self.period, self.on_realtime_tick)
+        self.get_logger().info(
+            f'{self.mode} plant, T = {self.period * 1e3:g} ms, '
+            f'{"unbounded" if self.ticks == 0 else f"{self.ticks} ticks"}')
+
+    # ----------------------------------------------------------------- lock-step
+    def on_start_check(self) -> None:
+        """Start tick 0 once the required subscribers have been in the graph for 0.5 s."""
+        missing = {t: n for t, n in self.required.items() if self.count_subscribers(t) < n}
+        if missing:
+            self.ready_since = None
+            return
+        now = time.monotonic()
+        if self.ready_since is None:
+            self.ready_since = now
+            return
+        if now - self.ready_since < 0.5:
+            return
+        self.start_timer.cancel()
+        self.started = True
+        self.get_logger().info('graph ready, starting lock-step run')
+        self.publish_tick()
+
+    def publish_tick(self) -> None:
+        """Publish /clock and the samples of the current tick."""
+        stamp_ns = self.tick * self.period_ns
+        self.clock_pub.publish(Clock(clock=to_time(stamp_ns)))
+        self.publish_samples(stamp_ns)
+
+    def on_command(self, msg: ValveCommand) -> None:
+        """Lock-step: integrate when the awaited command arrives. Real-time: hold it."""
+        voltage = msg.voltage
+        if not math.isfinite(voltage):
+            self.rejected += 1
+            voltage = 0.0
+        if self.mode == 'realtime':
+            self.command = voltage
+            self.command_wall = time.monotonic()
+            return
+        if not self.started or self.done or to_ns(msg.header.stamp) != self.tick * self.period_ns:
+            self.rejected += 1
+            return
+        self.plant.step(voltage, self.period)
+        self.tick += 1
+        if self.ticks and self.tick >= self.ticks:
+            self.finish()
+            return
+        self.publish_tick()
+
+    def finish(self) -> None:
+        """End of a bounded run: say so and end the spin."""
+        self.done = True
+        self.get_logger().info(
+            f'run complete: {self.tick} ticks, t = {self.tick * self.period:g} s, '
+            f'{self.rejected} commands rejected')
+        rclpy.try_shutdown()
+
+    # ----------------------------------------------------------------- real-time
+    def on_realtime_tick(self) -> None:
+        """Integrate one period with the held command (0 V after the timeout)."""
+        fresh = time.monotonic() - self.command_wall <= self.timeout
+        self.plant.step(self.command if fresh else 0.0, self.period)
+        self.tick += 1
+        self.publish_samples(self.get_clock().now().nanoseconds)
+        if self.ticks and self.tick >= self.ticks:
+            self.finish()
+
+    # ------------------------------------------------------------------- common
+    def publish_samples(self, stamp_ns: int) -> None:
+        """Encoder and pressure messages of the current state."""
+        sample = self.plant.measure()
+        stamp = to_time(stamp_ns)
+        encoder = Encoder(counts=sample.encoder_counts, angle=sample.theta)
+        encoder.header.stamp = stamp
+        encoder.header.frame_id = 'shaft'
+        pressures = ChamberPressures(supply=sample.p_s, chamber_a=sample.p_a,
+                                     chamber_b=sample.p_b)
+        pressures.header.stamp = stamp
+        self.encoder_pub.publish(encoder)
+        self.pressure_pub.publish(pressures)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run hydraulic_plant_sim plant_sim``."""
+    return run_node(PlantSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

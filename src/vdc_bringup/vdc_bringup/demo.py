@@ -1,0 +1,95 @@
+"""The main job: the thesis experiment on the node graph, recorded to bags, with a table.
+
+For each law (``pid``, ``vdc``, ``vdc_bsi``, ``vdc_adaptive``) it brings up the plant
+simulator, trajectory generator, controller and recorder as separate processes in lock-step
+simulated time, runs the thesis sine for ``--duration`` seconds, shuts the graph down with
+SIGINT (the bags are finalised) and then computes the comparison table from the recorded
+bags, not from memory. Writes ``<out>/<law>/`` (rosbag2: metadata.yaml + .mcap),
+``<out>/summary.json`` (the offline experiment's keys) and ``<out>/results.md``.
+
+Usage (inside the ROS environment, see ``make demo``)::
+
+    python -m vdc_bringup.demo --duration 120 --out bags/thesis
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from vdc_bringup import bagio, graph, offline
+
+LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
+
+
+def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2) -> Path:
+    """Run one law through the graph; return its bag directory."""
+    bag = out / law
+    started = time.monotonic()
+    g = graph.start_lockstep(law, duration, out / 'logs' / law, bag)
+    try:
+        code = g.wait('plant', timeout=30.0 + duration / min_rtf)
+    finally:
+        codes = g.stop()
+    if code != 0:
+        raise graph.GraphError(f'plant exited with {code}:\n' + g.tail('plant'))
+    bad = {name: c for name, c in codes.items() if c not in (0, None)}
+    if bad:
+        raise graph.GraphError(f'nodes exited with errors {bad}:\n'
+                               + '\n'.join(g.tail(n) for n in bad))
+    wall = time.monotonic() - started
+    print(f'  [{law:>12s}] {duration:g} s simulated in {wall:.1f} s wall '
+          f'(graph start and shutdown included)', file=sys.stderr, flush=True)
+    return bag
+
+
+def summarize_bags(out: Path, laws: Sequence[str]) -> dict[str, dict[str, object]]:
+    """Summary entries computed from the bags in ``out``."""
+    summary: dict[str, dict[str, object]] = {}
+    for law in laws:
+        log = bagio.read_run(out / law)
+        entry = offline.summarize(log)
+        entry['law'] = law
+        entry['bag'] = str(out / law)
+        entry['messages'] = bagio.topic_counts(out / law)
+        summary[law] = entry
+    return summary
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--duration', type=float, default=120.0,
+                        help='simulated seconds per law (thesis: 120)')
+    parser.add_argument('--out', type=Path, default=None,
+                        help='output directory (default bags/<date-time>)')
+    parser.add_argument('--laws', default=','.join(LAWS), help='comma-separated laws')
+    args = parser.parse_args(argv)
+    if not args.duration > 0.0:
+        parser.error('--duration must be > 0')
+    laws = [law for law in args.laws.split(',') if law]
+    unknown = sorted(set(laws) - set(LAWS))
+    if unknown:
+        parser.error(f'--laws: unknown {unknown}; choose from {LAWS}')
+    out = args.out or Path(time.strftime('bags/%Y%m%d-%H%M%S'))
+    if any((out / law).exists() for law in laws):
+        parser.error(f'{out} already holds bags for these laws; choose another --out')
+    out.mkdir(parents=True, exist_ok=True)
+    for law in laws:
+        print(f'running {law} ...', file=sys.stderr, flush=True)
+        run_law(law, args.duration, out)
+    summary = summarize_bags(out, laws)
+    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
+    table = offline.format_table(summary)
+    (out / 'results.md').write_text(table + '\n')
+    print(table)
+    print(f'\nbags and summary.json in {out} (computed from the recorded bags)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

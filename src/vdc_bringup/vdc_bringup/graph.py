@@ -1,0 +1,138 @@
+"""Start and stop the node graph as separate processes (the project's own launcher).
+
+This does what ``launch/thesis_experiment.launch.py`` does on a normal ROS install, for
+environments without ``ros2 launch``: each node is its own process, started from its
+installed executable (``install/<pkg>/lib/<pkg>/<exe>``, where ``ros2 run`` looks) with
+the parameter files of ``config/``. Needs the ROS environment (``tools/rosenv``).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from vdc_bringup import config
+
+NODES = {
+    'plant': ('hydraulic_plant_sim', 'plant_sim', 'plant.yaml'),
+    'trajectory': ('trajectory_gen', 'trajectory_gen', 'trajectory.yaml'),
+    'controller': ('vdc_controller', 'vdc_controller', 'controller.yaml'),
+    'recorder': ('vdc_bringup', 'recorder', None),
+}
+
+
+class GraphError(RuntimeError):
+    """A node could not be started or did not finish as expected."""
+
+
+def executable(package: str, name: str) -> Path:
+    """Installed executable of ``package`` (found through the ament index)."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+    try:
+        prefix = Path(get_package_prefix(package))
+    except (PackageNotFoundError, OSError) as exc:
+        raise GraphError(f'{package} is not installed ({exc}); run make ros') from None
+    path = prefix / 'lib' / package / name
+    if not path.exists():
+        raise GraphError(f'{path} missing; run make ros')
+    return path
+
+
+def node_command(node: str, params: dict[str, object] | None = None,
+                 use_sim_time: bool = False, ros_args: list[str] | None = None) -> list[str]:
+    """Command line of one node: executable, --params-file, -p overrides."""
+    package, exe, params_file = NODES[node]
+    cmd = [str(executable(package, exe)), '--ros-args']
+    if params_file is not None:
+        cmd += ['--params-file', str(config.CONFIG_DIR / params_file)]
+    if use_sim_time:
+        cmd += ['-p', 'use_sim_time:=true']
+    for name, value in (params or {}).items():
+        if isinstance(value, list):
+            text = '[' + ', '.join(f'"{v}"' if isinstance(v, str) else str(v)
+                                   for v in value) + ']'
+        elif isinstance(value, bool):
+            text = 'true' if value else 'false'
+        else:
+            text = str(value)
+        cmd += ['-p', f'{name}:={text}']
+    return cmd + (ros_args or [])
+
+
+@dataclass
+class Graph:
+    """Running node processes and where their output goes."""
+
+    processes: dict[str, subprocess.Popen[bytes]] = field(default_factory=dict)
+    logs: dict[str, Path] = field(default_factory=dict)
+
+    def start(self, name: str, cmd: list[str], log_dir: Path) -> None:
+        """Start one process; stdout and stderr go to ``log_dir/<name>.log``."""
+        log_dir.mkdir(parents=True, exist_ok=True)
+        path = log_dir / f'{name}.log'
+        handle = path.open('wb')
+        self.processes[name] = subprocess.Popen(cmd, stdout=handle, stderr=subprocess.STDOUT,
+                                                env=os.environ.copy())
+        self.logs[name] = path
+
+    def wait(self, name: str, timeout: float) -> int:
+        """Wait for one process to exit by itself.
+
+        Raises:
+            GraphError: on timeout, with the tail of its log.
+        """
+        try:
+            return self.processes[name].wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            raise GraphError(f'{name} did not finish within {timeout:g} s:\n'
+                             + self.tail(name)) from None
+
+    def stop(self, timeout: float = 10.0) -> dict[str, int]:
+        """SIGINT every running process (like Ctrl-C), then wait; SIGKILL stragglers."""
+        for proc in self.processes.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+        codes: dict[str, int] = {}
+        deadline = time.monotonic() + timeout
+        for name, proc in self.processes.items():
+            try:
+                codes[name] = proc.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                codes[name] = proc.wait()
+        return codes
+
+    def tail(self, name: str, lines: int = 20) -> str:
+        """Last lines of a process's log."""
+        text = self.logs[name].read_text(errors='replace') if name in self.logs else ''
+        return '\n'.join(text.splitlines()[-lines:])
+
+
+def required_subscribers(record: bool) -> list[str]:
+    """What the plant waits for before tick 0, so that nothing is lost from tick 0 on."""
+    extra = 1 if record else 0
+    return [f'encoder={1 + extra}', f'pressures={1 + extra}', f'valve_command={1 + extra}',
+            f'reference={1 + extra}', f'controller_status={extra}']
+
+
+def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
+                   controller_params: dict[str, object] | None = None,
+                   plant_params: dict[str, object] | None = None) -> Graph:
+    """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode."""
+    graph = Graph()
+    if bag is not None:
+        graph.start('recorder', node_command('recorder', {'output': str(bag)},
+                                             use_sim_time=True), log_dir)
+    graph.start('controller', node_command(
+        'controller', {'law': law, **(controller_params or {})}, use_sim_time=True), log_dir)
+    graph.start('trajectory', node_command('trajectory', use_sim_time=True), log_dir)
+    graph.start('plant', node_command('plant', {
+        'sim.mode': 'lockstep', 'sim.duration': float(duration),
+        'sim.required_subscribers': required_subscribers(bag is not None),
+        **(plant_params or {})}), log_dir)
+    return graph

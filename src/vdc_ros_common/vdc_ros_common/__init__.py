@@ -1,0 +1,1 @@
+"""ROS plumbing shared by the suite's nodes: the one package besides the nodes that imports rclpy."""

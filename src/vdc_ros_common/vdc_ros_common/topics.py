@@ -1,0 +1,14 @@
+"""Topic names and QoS of the node graph (relative names, so namespaces and remaps work)."""
+
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+ENCODER = 'encoder'
+PRESSURES = 'pressures'
+VALVE_COMMAND = 'valve_command'
+REFERENCE = 'reference'
+CONTROLLER_STATUS = 'controller_status'
+
+# Reliable with a deep queue: in lock-step nothing may be lost, and the queue absorbs the
+# few periods a slow subscriber (the recorder) may lag.
+DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                      reliability=ReliabilityPolicy.RELIABLE)
