@@ -18,6 +18,8 @@ def test_core_modules_never_import_ros():
     offenders = []
     for package in core:
         for path in (ROOT / 'src' / package / package).glob('*.py'):
+            if path.name.endswith('_node.py'):
+                continue  # the ROS layer: one node class per file, mapping topics onto the core
             text = path.read_text()
             if 'import rclpy' in text or 'from rclpy' in text:
                 offenders.append(str(path))

@@ -1,1 +1,1 @@
-"""ROS plumbing shared by the suite's nodes: the one package besides the nodes that imports rclpy."""
+"""ROS plumbing shared by the nodes; besides the node files, nothing else imports rclpy."""
