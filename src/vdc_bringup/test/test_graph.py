@@ -1,0 +1,132 @@
+"""The node graph as real processes over real DDS (Fast DDS), recorded by the recorder node.
+
+Needs the built workspace and the ROS environment (``make test`` provides both).
+"""
+
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+if not os.environ.get('CI'):
+    # Outside CI, a checkout without ROS skips these; in CI a missing ROS is a failure.
+    pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
+
+from vdc_bringup import bagio, closed_loop, config, graph  # noqa: E402
+from vdc_controller.presets import make_controller  # noqa: E402
+
+pytestmark = pytest.mark.ros
+DURATION = 2.0
+TICKS = int(DURATION / 1e-3)
+TOPICS = ('/clock', '/encoder', '/pressures', '/reference', '/valve_command',
+          '/controller_status')
+
+
+def run_graph(tmp: Path, law: str, name: str, **kwargs: object) -> Path:
+    bag = tmp / name
+    g = graph.start_lockstep(law, DURATION, tmp / f'logs_{name}', bag, **kwargs)
+    try:
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+    finally:
+        codes = g.stop()
+    assert all(code == 0 for code in codes.values()), codes
+    return bag
+
+
+@pytest.fixture(scope='module')
+def bags(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('graph')
+    return {
+        'first': run_graph(tmp, 'vdc_adaptive', 'first'),
+        'second': run_graph(tmp, 'vdc_adaptive', 'second'),
+        'pid': run_graph(tmp, 'pid', 'pid'),
+    }
+
+
+def test_bag_is_rosbag2_mcap_and_every_topic_flows(bags):
+    bag = bags['first']
+    assert (bag / 'metadata.yaml').exists()
+    assert list(bag.glob('*.mcap'))
+    counts = bagio.topic_counts(bag)
+    for topic in TOPICS:
+        assert counts.get(topic, 0) > 0, (topic, counts)
+
+
+def test_exactly_one_message_per_tick_on_every_topic(bags):
+    for bag in bags.values():
+        for topic in ('encoder', 'pressures', 'reference', 'valve_command',
+                      'controller_status'):
+            stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                      for _, m in bagio.topic_messages(bag, topic)]
+            assert stamps == [k * 1_000_000 for k in range(TICKS)], topic
+        clock = [m.clock.sec * 10**9 + m.clock.nanosec
+                 for _, m in bagio.topic_messages(bag, '/clock')]
+        assert clock == [k * 1_000_000 for k in range(TICKS)]
+
+
+def test_two_lock_step_runs_record_identical_messages(bags):
+    first = bagio.raw_messages(bags['first'])
+    second = bagio.raw_messages(bags['second'])
+    assert first.keys() == second.keys()
+    for topic in first:
+        assert len(first[topic]) == len(second[topic]), topic
+        assert first[topic] == second[topic], topic
+
+
+@pytest.mark.parametrize('law, name', [('vdc_adaptive', 'first'), ('pid', 'pid')])
+def test_lock_step_run_matches_the_offline_run(bags, law, name):
+    log = bagio.read_run(bags[name])
+    controller = make_controller(law, config.controller_parameters(), 1e-3)
+    offline = closed_loop.run(controller, config.plant_params(), config.reference_profile(),
+                              DURATION).data
+    for key in ('theta_d', 'theta', 'error', 'u', 'u_d', 'p_a', 'p_b'):
+        assert np.max(np.abs(log[key] - offline[key])) <= 1e-9, key
+    if law != 'pid':
+        for key in ('theta_b1', 'theta_b3'):
+            assert np.max(np.abs(log[key] - offline[key])) <= 1e-9, key
+
+
+@pytest.mark.parametrize('node, override, words', [
+    ('controller', 'vdc.lam:=-1.0', 'vdc.lam'),
+    ('controller', 'vdc.lam:=fast', 'vdc.lam'),
+    ('controller', 'bsi.gamma:=[0.02, 2.5, 0.02]', 'bsi.gamma'),
+    ('controller', 'law:=lqr', 'law'),
+    ('plant', 'bulk_modulus:=-1.0', 'bulk_modulus'),
+    ('trajectory', 'sine.frequency:=0.0', 'frequency'),
+])
+def test_bad_parameter_stops_the_node_with_a_clear_message(tmp_path, node, override, words):
+    cmd = graph.node_command(node) + ['-p', override]
+    start = time.monotonic()
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=30)
+    assert result.returncode != 0
+    assert time.monotonic() - start < 30
+    output = result.stdout + result.stderr
+    assert words in output, output
+    assert 'Traceback' not in output, output
+
+
+def test_namespace_and_remapping(tmp_path):
+    # A namespaced graph: every node under /rig1, the recorder sees /rig1/... topics.
+    bag = tmp_path / 'ns'
+    ns = ['-r', '__ns:=/rig1']
+    g = graph.Graph()
+    logs = tmp_path / 'logs'
+    g.start('recorder', graph.node_command('recorder', {'output': str(bag)},
+                                           use_sim_time=True, ros_args=ns), logs)
+    g.start('controller', graph.node_command('controller', {'law': 'vdc'}, use_sim_time=True,
+                                             ros_args=ns), logs)
+    g.start('trajectory', graph.node_command('trajectory', use_sim_time=True, ros_args=ns),
+            logs)
+    g.start('plant', graph.node_command('plant', {
+        'sim.duration': 0.2, 'sim.required_subscribers': graph.required_subscribers(True)},
+        ros_args=ns), logs)
+    try:
+        assert g.wait('plant', timeout=60.0) == 0, g.tail('plant')
+    finally:
+        g.stop()
+    counts = bagio.topic_counts(bag)
+    assert counts.get('/rig1/valve_command') == 200, counts
+    assert counts.get('/rig1/encoder') == 200, counts
