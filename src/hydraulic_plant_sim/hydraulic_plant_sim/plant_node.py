@@ -10,8 +10,8 @@ Modes (parameter ``sim.mode``):
   then waits for the command stamped k T, integrates one period and goes on. Nothing
   depends on CPU load; the run ends after ``sim.duration`` and the node exits. Tick 0 waits
   until ``sim.required_subscribers`` (``topic=count``) are in the graph.
-* ``realtime``: a 1 kHz wall-clock timer integrates one period with the last command held
-  and publishes the samples. A command older than ``sim.command_timeout`` counts as 0 V
+* ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
+  command held and publishes the samples. A command older than ``sim.command_timeout`` counts as 0 V
   (the valve's dead-man).
 
 Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml``
@@ -106,9 +106,10 @@ class PlantSimNode(Node):
         self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
                                                   topics.DATA_QOS)
         self.create_subscription(ValveCommand, topics.VALVE_COMMAND, self.on_command,
-                                 topics.DATA_QOS)
+                                 topics.subscription_qos(self.mode))
         self.command = 0.0
         self.command_wall = -math.inf
+        self.last_tick_wall: float | None = None
         if self.mode == 'lockstep':
             self.clock_pub = self.create_publisher(Clock, '/clock', topics.DATA_QOS)
             self.started = False
@@ -174,9 +175,17 @@ class PlantSimNode(Node):
 
     # ----------------------------------------------------------------- real-time
     def on_realtime_tick(self) -> None:
-        """Integrate one period with the held command (0 V after the timeout)."""
-        fresh = time.monotonic() - self.command_wall <= self.timeout
-        self.plant.step(self.command if fresh else 0.0, self.period)
+        """Integrate the wall time since the last tick with the held command.
+
+        The elapsed time is clamped to [T/10, 10 T], so a stalled process does not
+        integrate a huge step. A command older than the timeout counts as 0 V.
+        """
+        now = time.monotonic()
+        elapsed = self.period if self.last_tick_wall is None else now - self.last_tick_wall
+        self.last_tick_wall = now
+        dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
+        fresh = now - self.command_wall <= self.timeout
+        self.plant.step(self.command if fresh else 0.0, dt)
         self.tick += 1
         self.publish_samples(self.get_clock().now().nanoseconds)
         if self.ticks and self.tick >= self.ticks:

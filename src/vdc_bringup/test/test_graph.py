@@ -130,3 +130,23 @@ def test_namespace_and_remapping(tmp_path):
     counts = bagio.topic_counts(bag)
     assert counts.get('/rig1/valve_command') == 200, counts
     assert counts.get('/rig1/encoder') == 200, counts
+
+
+def test_real_time_mode_reports_loop_timing(tmp_path):
+    bag = tmp_path / 'rt'
+    g = graph.start_realtime('vdc', 3.0, tmp_path / 'logs_rt', bag)
+    try:
+        assert g.wait('plant', timeout=60.0) == 0, g.tail('plant')
+    finally:
+        g.stop()
+    log = bagio.read_run(bag)
+    assert len(log['t']) > 500  # the controller answered the samples
+    period = log['period'][np.isfinite(log['period'])]
+    assert np.all(period > 0.0)
+    assert 0.5e-3 < np.median(period) < 5e-3  # about the 1 ms plant timer
+    assert np.all(log['latency'] >= 0.0) and np.median(log['latency']) < 5e-3
+    # Stamps are wall-clock times; the loop closes and keeps the arm inside its stroke.
+    # (Tracking quality on the wall clock depends on the machine's load: bench_realtime.)
+    assert log['t'][0] > 1e9
+    assert np.all(np.abs(log['u']) <= 10.0)
+    assert -5.0 < np.degrees(log['theta']).min() and np.degrees(log['theta']).max() < 35.0

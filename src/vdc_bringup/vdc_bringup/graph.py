@@ -136,3 +136,18 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
         'sim.required_subscribers': required_subscribers(bag is not None),
         **(plant_params or {})}), log_dir)
     return graph
+
+
+def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None) -> Graph:
+    """Start the graph on the wall clock (1 kHz plant timer), recorder first if ``bag``."""
+    graph = Graph()
+    if bag is not None:
+        graph.start('recorder', node_command('recorder', {'output': str(bag)}), log_dir)
+    graph.start('controller', node_command('controller', {'law': law, 'mode': 'realtime'}),
+                log_dir)
+    time.sleep(2.0)  # discovery: the recorder and controller subscribe before samples flow
+    graph.start('plant', node_command('plant', {'sim.mode': 'realtime',
+                                                'sim.duration': float(duration)}), log_dir)
+    time.sleep(2.0)  # the plant holds 0 V at rest while it loads; the reference starts after
+    graph.start('trajectory', node_command('trajectory', {'mode': 'realtime'}), log_dir)
+    return graph

@@ -98,11 +98,10 @@ class ControllerNode(Node):
                                                  topics.DATA_QOS)
         self.status_pub = self.create_publisher(ControllerStatus, topics.CONTROLLER_STATUS,
                                                 topics.DATA_QOS)
-        self.create_subscription(Encoder, topics.ENCODER, self.on_encoder, topics.DATA_QOS)
-        self.create_subscription(ChamberPressures, topics.PRESSURES, self.on_pressures,
-                                 topics.DATA_QOS)
-        self.create_subscription(Reference, topics.REFERENCE, self.on_reference,
-                                 topics.DATA_QOS)
+        qos = topics.subscription_qos(self.mode)
+        self.create_subscription(Encoder, topics.ENCODER, self.on_encoder, qos)
+        self.create_subscription(ChamberPressures, topics.PRESSURES, self.on_pressures, qos)
+        self.create_subscription(Reference, topics.REFERENCE, self.on_reference, qos)
         self.encoders: dict[int, Encoder] = {}
         self.pressures: dict[int, ChamberPressures] = {}
         self.references: dict[int, Reference] = {}

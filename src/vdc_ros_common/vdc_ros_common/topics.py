@@ -12,3 +12,12 @@ CONTROLLER_STATUS = 'controller_status'
 # few periods a slow subscriber (the recorder) may lag.
 DATA_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                       reliability=ReliabilityPolicy.RELIABLE)
+
+# Real time: a controller must act on the newest sample, never work through a backlog.
+LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                        reliability=ReliabilityPolicy.RELIABLE)
+
+
+def subscription_qos(mode: str) -> QoSProfile:
+    """DATA_QOS in lock-step (nothing may be dropped), LATEST_QOS in real time."""
+    return DATA_QOS if mode == 'lockstep' else LATEST_QOS
