@@ -11,8 +11,8 @@ Modes (parameter ``sim.mode``):
   depends on CPU load; the run ends after ``sim.duration`` and the node exits. Tick 0 waits
   until ``sim.required_subscribers`` (``topic=count``) are in the graph.
 * ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
-  command held and publishes the samples. A command older than ``sim.command_timeout`` counts as 0 V
-  (the valve's dead-man).
+  command held and publishes the samples. A command older than ``sim.command_timeout``
+  counts as 0 V (the valve's dead-man).
 
 Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml``
 """

@@ -134,7 +134,7 @@ def test_namespace_and_remapping(tmp_path):
 
 def test_real_time_mode_reports_loop_timing(tmp_path):
     bag = tmp_path / 'rt'
-    g = graph.start_realtime('vdc', 3.0, tmp_path / 'logs_rt', bag)
+    g = graph.start_realtime('vdc', 6.0, tmp_path / 'logs_rt', bag)
     try:
         assert g.wait('plant', timeout=60.0) == 0, g.tail('plant')
     finally:
