@@ -50,10 +50,13 @@ test-core: setup
 lint: setup
 	$(VENV)/bin/ruff check .
 
-## Benchmarks: real-time factor of the offline run, integrator against solve_ivp.
-bench: setup
+## Benchmarks: offline real-time factor, integrator vs solve_ivp, node graph, recorder.
+bench: ros
 	$(RUN) bench/bench_offline.py
 	$(RUN) bench/bench_integrator.py
+	tools/rosenv $(PY) bench/bench_lockstep.py
+	tools/rosenv $(PY) bench/bench_realtime.py
+	tools/rosenv $(PY) bench/bench_recorder.py
 
 clean:
 	rm -rf results .pytest_cache .ruff_cache build install log

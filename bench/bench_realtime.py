@@ -1,0 +1,52 @@
+"""Real-time mode: control period and sensor-to-command latency, from the recorded status.
+
+The plant runs on a 1 kHz wall-clock timer and holds the last command; the controller reacts
+to each encoder sample. Prints the period p50/p99/max and the latency p50/p99 over the
+steady part of a 20 s run with recording (the status topic carries the figures).
+"""
+
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from vdc_bringup import bagio, graph
+
+DURATION = 20.0
+
+
+def measure(tmp: Path) -> dict[str, float]:
+    bag = tmp / 'rec'
+    g = graph.start_realtime('vdc_bsi', DURATION, tmp / f'logs_{bag.name}', bag)
+    g.wait('plant', timeout=DURATION + 60)
+    g.stop()
+    log = bagio.read_run(bag)
+    keep = log['t'] > log['t'][0] + 2.0
+    period = log['period'][keep]
+    period = period[np.isfinite(period)]
+    latency = log['latency'][keep]
+    return {
+        'samples': float(len(period)),
+        'period_p50': float(np.percentile(period, 50)),
+        'period_p99': float(np.percentile(period, 99)),
+        'period_max': float(np.max(period)),
+        'latency_p50': float(np.percentile(latency, 50)),
+        'latency_p99': float(np.percentile(latency, 99)),
+    }
+
+
+def main() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = measure(Path(tmp))
+    print(f'real-time graph, vdc_bsi, 1 kHz plant timer, {DURATION:g} s, recorder on')
+    print(f"  control period: p50 {rec['period_p50'] * 1e3:.3f} ms, "
+          f"p99 {rec['period_p99'] * 1e3:.3f} ms, max {rec['period_max'] * 1e3:.3f} ms "
+          f"({rec['samples']:.0f} samples, achieved {1 / rec['period_p50']:.0f} Hz at p50)")
+    print(f"  sensor-to-command latency: p50 {rec['latency_p50'] * 1e3:.3f} ms, "
+          f"p99 {rec['latency_p99'] * 1e3:.3f} ms")
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

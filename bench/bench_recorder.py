@@ -1,0 +1,131 @@
+"""Recorder throughput without loss, against the mcap-ros2-support writer, in one run.
+
+1. End to end: a publisher process sends ControllerStatus messages (the largest message of
+   the suite) over Fast DDS, reliable, paced at a target rate; the recorder node writes
+   them; the bag is read back and every message must be there, in order. The rate is
+   doubled from 1000 msg/s until messages are lost: the last lossless rate is the figure.
+2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
+   mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
+"""
+
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+from vdc_bringup import bagio, graph
+
+N = 20000
+PUBLISHER = textwrap.dedent("""
+    import sys, time, rclpy
+    from vdc_interfaces.msg import ControllerStatus
+    from vdc_ros_common import topics
+    n = int(sys.argv[1])
+    rate = float(sys.argv[2])
+    rclpy.init()
+    node = rclpy.create_node('blaster')
+    pub = node.create_publisher(ControllerStatus, 'controller_status', topics.DATA_QOS)
+    while pub.get_subscription_count() < 1:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(1.0)
+    msg = ControllerStatus()
+    t0 = time.perf_counter()
+    for k in range(n):
+        msg.tick = k
+        pub.publish(msg)
+        if k % 20 == 19:
+            delay = t0 + (k + 1) / rate - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+    print(time.perf_counter() - t0, flush=True)
+    time.sleep(3.0)
+""")
+
+
+def end_to_end(tmp: Path, rate: float, n: int) -> tuple[float, int, bool]:
+    """(achieved publish rate, messages recorded, in order) at a target rate [msg/s]."""
+    bag = tmp / f'e2e_{rate:.0f}'
+    g = graph.Graph()
+    g.start('recorder', graph.node_command('recorder', {'output': str(bag)}),
+            tmp / f'logs_{rate:.0f}')
+    time.sleep(1.5)
+    pub = subprocess.run([sys.executable, '-c', PUBLISHER, str(n), str(rate)],
+                         capture_output=True, text=True, check=True)
+    publish_time = float(pub.stdout.split()[0])
+    g.stop()
+    ticks = [m.tick for _, m in bagio.topic_messages(bag, 'controller_status')]
+    return n / publish_time, len(ticks), ticks == list(range(n))
+
+
+def writers(tmp: Path) -> tuple[float, float]:
+    from mcap_ros2.writer import Writer as McapRos2Writer
+    from rclpy.serialization import serialize_message
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from vdc_bringup.recorder_node import msg_definition
+    from vdc_interfaces.msg import ControllerStatus
+
+    msgtype = 'vdc_interfaces/msg/ControllerStatus'
+    definition = msg_definition(msgtype)
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register(get_types_from_msg(definition, msgtype))
+    raw = serialize_message(ControllerStatus())
+    writer = Writer(tmp / 'rosbags', version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conn = writer.add_connection('/controller_status', msgtype, typestore=store)
+    t0 = time.perf_counter()
+    for k in range(N):
+        writer.write(conn, k, raw)
+    writer.close()
+    rosbags_rate = N / (time.perf_counter() - t0)
+
+    rule = '=' * 80
+    full = (f'{definition}\n{rule}\nMSG: std_msgs/Header\n'
+            f'{msg_definition("std_msgs/msg/Header")}\n{rule}\nMSG: builtin_interfaces/Time\n'
+            f'{msg_definition("builtin_interfaces/msg/Time")}')
+    msg = {'header': {'stamp': {'sec': 0, 'nanosec': 0}, 'frame_id': ''},
+           'theta_b': [0.0] * 3, 'estimates': [0.0] * 11}
+    with open(tmp / 'baseline.mcap', 'wb') as f:
+        w = McapRos2Writer(f)
+        schema = w.register_msgdef(msgtype, full)
+        t0 = time.perf_counter()
+        for k in range(N):
+            w.write_message('/controller_status', schema, msg, log_time=k, publish_time=k)
+        w.finish()
+        mcap_rate = N / (time.perf_counter() - t0)
+    return rosbags_rate, mcap_rate
+
+
+def main() -> int:
+    rows = []
+    best = 0.0
+    with tempfile.TemporaryDirectory() as tmp:
+        rate = 1000.0
+        while rate <= 64000.0:
+            n = int(min(max(rate * 3.0, 3000), N))
+            achieved, got, ordered = end_to_end(Path(tmp), rate, n)
+            rows.append((rate, achieved, got, n, ordered))
+            if got != n or not ordered:
+                break
+            best = achieved
+            rate *= 2.0
+        rosbags_rate, mcap_rate = writers(Path(tmp))
+    print('recorder end to end, ControllerStatus over Fast DDS (reliable), paced publisher:')
+    for rate, achieved, got, n, ordered in rows:
+        status = 'no loss, in order' if got == n and ordered else f'{n - got} LOST'
+        print(f'  target {rate:7.0f} msg/s: achieved {achieved:7.0f} msg/s, '
+              f'recorded {got}/{n} ({status})')
+    print(f'  throughput without loss: {best:.0f} msg/s (lock-step at 1 kHz needs 6000)')
+    print(f'writers alone, same message, {N} from memory:')
+    print(f"  rosbags Writer (the recorder's): {rosbags_rate:9.0f} msg/s")
+    print(f'  mcap_ros2 Writer (baseline):      {mcap_rate:9.0f} msg/s  '
+          f'(rosbags / mcap_ros2 = {rosbags_rate / mcap_rate:.2f})')
+    print(f'  end to end without loss / mcap_ros2 writer = {best / mcap_rate:.2f}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
