@@ -4,7 +4,8 @@ trajectory_gen:
     profile: sine                   # thesis (4.9)
     mode: lockstep                  # lockstep (driven by /clock) | realtime; issue 3
     control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
-    lookahead: 0                    # [ticks] estimate: 0 gives exactly one reference per tick (issue 3)
+    lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
+    duration: 0.0                   # [s] issue 3: the plant's duration, so no reference follows the last tick; 0 = unbounded
     sine:
       amplitude: 0.17453293         # [rad] thesis (4.9): 10 deg
       bias: 0.20943951              # [rad] thesis (4.9): 12 deg

@@ -2,9 +2,9 @@
 
 Lock-step (``mode: lockstep``, with ``use_sim_time``): on each /clock tick k it publishes
 the references up to tick k + ``lookahead``, each evaluated at exactly t = i T (as the
-offline loop does) and stamped i T. With the default lookahead 0 a run records exactly one
-reference per tick; a lookahead of 1 saves the controller one hop of waiting but publishes
-one reference past the end of a bounded run.
+offline loop does) and stamped i T. The lookahead (default 1) saves the controller a hop of
+waiting; ``duration`` (set to the plant's) stops it at the run's last tick, so a run records
+exactly one reference per tick.
 Real-time: a wall-clock timer publishes the reference for the current time.
 
 Run: ``ros2 run trajectory_gen trajectory_gen --ros-args --params-file config/trajectory.yaml``
@@ -29,13 +29,15 @@ NODE_DEFAULTS: dict[str, Any] = {
     'profile': 'sine',
     'mode': 'lockstep',
     'control_period': 0.001,
-    'lookahead': 0,
+    'lookahead': 1,
+    'duration': 0.0,
 }
 DESCRIPTIONS = {
     'profile': f'profile kind: {" | ".join(PROFILES)}',
     'mode': 'lockstep (driven by /clock) | realtime (wall-clock timer)',
     'control_period': 'reference sample period T [s]',
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
+    'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
 }
 
 
@@ -69,7 +71,11 @@ class TrajectoryNode(Node):
         if self.lookahead < 0:
             raise ParameterError(f'lookahead = {self.lookahead}: must be >= 0')
         self.mode = str(values['mode'])
+        duration = float(values['duration'])
+        if duration < 0.0:
+            raise ParameterError(f'duration = {duration}: must be >= 0')
         self.period_ns = period_ns(self.period)
+        self.last_tick = int(round(duration / self.period)) - 1 if duration > 0.0 else None
         self.next_tick = 0
         self.pub = self.create_publisher(Reference, topics.REFERENCE, topics.DATA_QOS)
         if self.mode == 'lockstep':
@@ -90,7 +96,10 @@ class TrajectoryNode(Node):
     def on_clock(self, msg: Clock) -> None:
         """Publish every reference up to the clock's tick plus the lookahead."""
         tick = int(round(to_ns(msg.clock) / self.period_ns))
-        while self.next_tick <= tick + self.lookahead:
+        last = tick + self.lookahead
+        if self.last_tick is not None:
+            last = min(last, self.last_tick)
+        while self.next_tick <= last:
             k = self.next_tick
             self.publish(k * self.period, k * self.period_ns)
             self.next_tick += 1

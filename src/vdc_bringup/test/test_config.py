@@ -1,9 +1,14 @@
-"""Parameter files load and bad files fail with a clear error."""
+"""Parameter files: they load, name a source for every value, and bad files fail clearly."""
+
+import re
 
 import pytest
 
 from trajectory_gen import ThesisSine
 from vdc_bringup import config
+
+SOURCE = re.compile(r'#.*(Table|thesis|datasheet|estimate|Appendix|\(\d\.\d+\)|standard|issue|'
+                    r'README)', re.IGNORECASE)
 
 
 def test_config_files_load():
@@ -25,3 +30,13 @@ def test_missing_section_and_bad_file(tmp_path):
         config.controller_parameters(path)
     with pytest.raises(config.ConfigError):
         config.controller_parameters(tmp_path / 'missing.yaml')
+
+
+@pytest.mark.parametrize('name', ['plant.yaml', 'controller.yaml', 'trajectory.yaml'])
+def test_every_value_names_its_source(name):
+    text = (config.CONFIG_DIR / name).read_text()
+    values = [ln for ln in text.splitlines()
+              if re.match(r'\s+\w+:\s*[^\s#]', ln) and 'ros__parameters' not in ln]
+    assert len(values) > 5
+    missing = [ln.strip() for ln in values if not SOURCE.search(ln)]
+    assert not missing, f'{name}: values without a source: {missing}'

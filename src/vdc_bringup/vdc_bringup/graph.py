@@ -130,7 +130,8 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
                                              use_sim_time=True), log_dir)
     graph.start('controller', node_command(
         'controller', {'law': law, **(controller_params or {})}, use_sim_time=True), log_dir)
-    graph.start('trajectory', node_command('trajectory', use_sim_time=True), log_dir)
+    graph.start('trajectory', node_command('trajectory', {'duration': float(duration)},
+                                           use_sim_time=True), log_dir)
     graph.start('plant', node_command('plant', {
         'sim.mode': 'lockstep', 'sim.duration': float(duration),
         'sim.required_subscribers': required_subscribers(bag is not None),

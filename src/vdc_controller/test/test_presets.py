@@ -2,7 +2,6 @@
 
 import dataclasses
 import math
-import re
 from pathlib import Path
 
 import pytest
@@ -16,8 +15,6 @@ from vdc_controller.valve_inverse import ValveModel
 from vdc_controller.vdc import VdcAdaptation, VdcController, VdcGains, VdcModel
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'controller.yaml'
-SOURCE = re.compile(r'#.*(Table|thesis|datasheet|estimate|Appendix|\(\d\.\d+\)|issue|README)',
-                    re.IGNORECASE)
 
 
 def yaml_flat() -> dict:
@@ -55,13 +52,6 @@ def test_yaml_equals_code_defaults():
         for f in dataclasses.fields(obj):
             if f.name not in ('valve', 'enabled'):
                 assert f'{section}.{f.name}' in flat, f'{section}.{f.name} missing in yaml'
-
-
-def test_every_yaml_value_names_its_source():
-    lines = [ln for ln in CONFIG.read_text().splitlines()
-             if re.match(r'\s+\w+:\s*[^\s#]', ln) and 'ros__parameters' not in ln]
-    missing = [ln.strip() for ln in lines if not SOURCE.search(ln)]
-    assert not missing, f'values without a source: {missing}'
 
 
 def test_laws_build_the_right_controllers():
