@@ -160,6 +160,9 @@ class PlantSimNode(Node):
             return
         self.plant.step(voltage, self.period)
         self.tick += 1
+        if self.ticks and self.tick % max(1, self.ticks // 10) == 0:
+            self.get_logger().info(
+                f'progress {100 * self.tick // self.ticks} %: t = {self.tick * self.period:g} s')
         if self.ticks and self.tick >= self.ticks:
             self.finish()
             return

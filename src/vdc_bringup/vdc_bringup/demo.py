@@ -18,12 +18,26 @@ import argparse
 import json
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from vdc_bringup import bagio, graph, offline
 
 LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
+
+
+def report_progress(law: str) -> Callable[[str], None]:
+    """Print the plant's progress lines as they appear in its log."""
+    seen: set[str] = set()
+
+    def report(log_text: str) -> None:
+        for line in log_text.splitlines():
+            if 'progress' in line and line not in seen:
+                seen.add(line)
+                print(f'  [{law:>12s}] {line.split("]: ", 1)[-1]}', file=sys.stderr,
+                      flush=True)
+
+    return report
 
 
 def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2) -> Path:
@@ -32,7 +46,7 @@ def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2) -> Path:
     started = time.monotonic()
     g = graph.start_lockstep(law, duration, out / 'logs' / law, bag)
     try:
-        code = g.wait('plant', timeout=30.0 + duration / min_rtf)
+        code = g.wait('plant', timeout=30.0 + duration / min_rtf, progress=report_progress(law))
     finally:
         codes = g.stop()
     if code != 0:

@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -80,17 +81,22 @@ class Graph:
                                                 env=os.environ.copy())
         self.logs[name] = path
 
-    def wait(self, name: str, timeout: float) -> int:
-        """Wait for one process to exit by itself.
+    def wait(self, name: str, timeout: float,
+             progress: Callable[[str], None] | None = None) -> int:
+        """Wait for one process to exit by itself; ``progress`` gets its log every 1 s.
 
         Raises:
             GraphError: on timeout, with the tail of its log.
         """
-        try:
-            return self.processes[name].wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            raise GraphError(f'{name} did not finish within {timeout:g} s:\n'
-                             + self.tail(name)) from None
+        deadline = time.monotonic() + timeout
+        proc = self.processes[name]
+        while time.monotonic() < deadline:
+            try:
+                return proc.wait(timeout=min(1.0, max(0.01, deadline - time.monotonic())))
+            except subprocess.TimeoutExpired:
+                if progress is not None:
+                    progress(self.logs[name].read_text(errors='replace'))
+        raise GraphError(f'{name} did not finish within {timeout:g} s:\n' + self.tail(name))
 
     def stop(self, timeout: float = 10.0) -> dict[str, int]:
         """SIGINT every running process (like Ctrl-C), then wait; SIGKILL stragglers."""
