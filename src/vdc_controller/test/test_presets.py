@@ -8,11 +8,10 @@ import pytest
 import yaml
 
 from vdc_controller import presets
-from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
+from vdc_controller.backlash import BacklashInverseGains
 from vdc_controller.errors import ControllerError
 from vdc_controller.pid import PidController
-from vdc_controller.valve_inverse import ValveModel
-from vdc_controller.vdc import VdcAdaptation, VdcController, VdcGains, VdcModel
+from vdc_controller.vdc import VdcController, VdcGains
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'controller.yaml'
 
@@ -34,11 +33,7 @@ def test_table_4_1_pid_in_si():
 
 def test_yaml_equals_code_defaults():
     flat = yaml_flat()
-    defaults = {
-        'pid': presets.THESIS_PID, 'vdc': VdcGains(), 'model': VdcModel(),
-        'valve': ValveModel(), 'bsi': BacklashInverseGains(),
-        'motion_bsi': MotionBacklashGains(), 'adaptation': VdcAdaptation(),
-    }
+    defaults = presets.default_sections()
     for name, value in flat.items():
         section, _, key = name.partition('.')
         if section not in defaults:

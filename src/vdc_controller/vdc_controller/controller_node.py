@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
 
 from rclpy.node import Node
 
@@ -44,29 +43,6 @@ PLACEMENT_CODES = {'none': ControllerStatus.PLACEMENT_NONE,
 NAN = math.nan
 
 
-def parameter_defaults() -> dict[str, Any]:
-    """Every controller parameter with its default (Table 4.1 presets)."""
-    import dataclasses
-
-    from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
-    from vdc_controller.valve_inverse import ValveModel
-    from vdc_controller.vdc import VdcAdaptation, VdcGains, VdcModel
-
-    out: dict[str, Any] = {'law': 'vdc_bsi', 'mode': 'lockstep', 'control_period': 0.001,
-                           'bsi_placement': 'motion',
-                           'valve_bsi_lambda': presets.THESIS_BSI_LAMBDA}
-    sections = {'pid': presets.THESIS_PID, 'vdc': VdcGains(), 'model': VdcModel(),
-                'valve': ValveModel(), 'bsi': BacklashInverseGains(),
-                'motion_bsi': MotionBacklashGains(), 'adaptation': VdcAdaptation()}
-    for section, obj in sections.items():
-        for f in dataclasses.fields(obj):
-            if f.name in ('valve', 'enabled'):
-                continue
-            value = getattr(obj, f.name)
-            out[f'{section}.{f.name}'] = list(value) if isinstance(value, tuple) else value
-    return out
-
-
 DESCRIPTIONS = {
     'law': 'pid | vdc | vdc_bsi | vdc_adaptive',
     'mode': 'lockstep (stamp-matched ticks) | realtime (react to each encoder sample)',
@@ -80,7 +56,8 @@ class ControllerNode(Node):
 
     def __init__(self) -> None:
         super().__init__('vdc_controller')
-        values = declare_tree(self, parameter_defaults(), DESCRIPTIONS)
+        values = declare_tree(self, {**presets.default_parameters(), 'mode': 'lockstep'},
+                              DESCRIPTIONS)
         self.law = str(values.pop('law'))
         if self.law not in presets.LAWS:
             raise ParameterError(f'law = {self.law!r}: must be one of {presets.LAWS}')

@@ -41,17 +41,35 @@ THESIS_PID = PidGains(kp=0.100 / DEG, ki=0.005 / DEG, kd=0.001 / DEG)
 # Table 4.1, lambda of the "VDC with backlash inverse" column (valve placement).
 THESIS_BSI_LAMBDA = 0.6
 
-# Sections of the flat parameter names and the dataclass each one fills.
-_SECTIONS: dict[str, type] = {
-    'pid': PidGains,
-    'vdc': VdcGains,
-    'model': VdcModel,
-    'valve': ValveModel,
-    'bsi': BacklashInverseGains,
-    'motion_bsi': MotionBacklashGains,
-    'adaptation': VdcAdaptation,
+
+
+TOP_LEVEL_DEFAULTS: dict[str, Any] = {
+    'law': 'vdc_bsi', 'control_period': 0.001, 'bsi_placement': 'motion',
+    'valve_bsi_lambda': THESIS_BSI_LAMBDA,
 }
-_TOP_LEVEL = ('law', 'control_period', 'bsi_placement', 'valve_bsi_lambda')
+
+
+def default_sections() -> dict[str, Any]:
+    """The default object of every parameter section (Table 4.1 where it applies)."""
+    return {'pid': THESIS_PID, 'vdc': VdcGains(), 'model': VdcModel(), 'valve': ValveModel(),
+            'bsi': BacklashInverseGains(), 'motion_bsi': MotionBacklashGains(),
+            'adaptation': VdcAdaptation()}
+
+
+def default_parameters() -> dict[str, Any]:
+    """Every flat parameter with its default; tuples become lists (ROS arrays).
+
+    ``model.valve`` is the ``valve`` section and ``adaptation.enabled`` follows the law, so
+    neither is a parameter of its own.
+    """
+    out = dict(TOP_LEVEL_DEFAULTS)
+    for section, obj in default_sections().items():
+        for f in dataclasses.fields(obj):
+            if f.name in ('valve', 'enabled'):
+                continue
+            value = getattr(obj, f.name)
+            out[f'{section}.{f.name}'] = list(value) if isinstance(value, tuple) else value
+    return out
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
@@ -88,8 +106,7 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
 
 
 def _build_section(section: str, values: Mapping[str, Any], base: Any) -> Any:
-    cls = _SECTIONS[section]
-    known = {f.name for f in dataclasses.fields(cls) if f.name != 'valve'}
+    known = {f.name for f in dataclasses.fields(base) if f.name != 'valve'}
     changes = {}
     for key, value in values.items():
         if key not in known:
@@ -105,13 +122,13 @@ def split(flat: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, 
         ControllerError: for a name that is neither.
     """
     top: dict[str, Any] = {}
-    sections: dict[str, dict[str, Any]] = {name: {} for name in _SECTIONS}
+    sections: dict[str, dict[str, Any]] = {name: {} for name in default_sections()}
     for name, value in flat.items():
-        if name in _TOP_LEVEL:
+        if name in TOP_LEVEL_DEFAULTS:
             top[name] = value
             continue
         section, _, key = name.partition('.')
-        if section not in _SECTIONS or not key:
+        if section not in sections or not key:
             raise ControllerError(f'unknown parameter {name!r}')
         sections[section][key] = value
     return top, sections
