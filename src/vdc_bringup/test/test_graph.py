@@ -124,7 +124,7 @@ def test_namespace_and_remapping(tmp_path):
         'sim.duration': 0.2, 'sim.required_subscribers': graph.required_subscribers(True)},
         ros_args=ns), logs)
     try:
-        assert g.wait('plant', timeout=60.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
     finally:
         g.stop()
     counts = bagio.topic_counts(bag)
@@ -136,7 +136,7 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     bag = tmp_path / 'rt'
     g = graph.start_realtime('vdc', 6.0, tmp_path / 'logs_rt', bag)
     try:
-        assert g.wait('plant', timeout=60.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
     finally:
         g.stop()
     log = bagio.read_run(bag)

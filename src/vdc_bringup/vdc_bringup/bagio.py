@@ -1,13 +1,20 @@
-"""Read a recorded run back from its rosbag2 directory (no ROS needed: rosbags only).
+"""Read recorded runs back (no ROS needed: rosbags, or mcap for bags without metadata).
+
+A rosbag2 directory with ``metadata.yaml`` is read with rosbags' AnyReader. A bare ``.mcap``
+file, or a directory whose ``metadata.yaml`` is missing (a recorder that was killed), is
+read record by record with the mcap library and mcap_ros2's decoder, up to the last complete
+record. Topics nobody asked for, or whose schema cannot be decoded, are skipped.
 
 ``read_run`` rebuilds, per control tick, the signals the metrics need from
-``/controller_status`` (which carries reference, measurement, command and estimates) and
-``/pressures``, and returns them under the names the offline experiment logs use.
+``controller_status`` (reference, measurement, command, estimates, timing), ``pressures``
+and ``reference``, under the names the offline experiment's logs use.
 """
 
 from __future__ import annotations
 
 import math
+import sys
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,26 +23,102 @@ from rosbags.highlevel import AnyReader
 
 STATUS = 'controller_status'
 PRESSURES = 'pressures'
+REFERENCE = 'reference'
+Progress = Callable[[int], None]
 
 
-def _stamp_ns(msg: Any) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+class BagError(ValueError):
+    """The path holds no readable bag, or not the topics a run needs."""
+
+
+def _mcap_files(path: Path) -> list[Path]:
+    if path.is_file() and path.suffix == '.mcap':
+        return [path]
+    if path.is_dir():
+        return sorted(path.glob('*.mcap'))
+    return []
+
+
+def has_metadata(path: Path | str) -> bool:
+    """True for a rosbag2 directory with its metadata.yaml."""
+    path = Path(path)
+    return path.is_dir() and (path / 'metadata.yaml').exists()
+
+
+def _matches(topic: str, suffixes: Sequence[str] | None) -> bool:
+    return suffixes is None or any(topic.rstrip('/').endswith(s) for s in suffixes)
+
+
+def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
+                  progress: Progress | None = None, every: int = 100_000
+                  ) -> Iterator[tuple[str, int, Any]]:
+    """(topic, log time [ns], decoded message) of every message on the wanted topics.
+
+    Args:
+        path: rosbag2 directory, or a ``.mcap`` file / directory without metadata.yaml.
+        suffixes: topic-name endings to keep (``None``: all).
+        progress: called with the number of messages read so far.
+        every: how many messages between two progress calls.
+
+    Raises:
+        BagError: when ``path`` holds no bag.
+    """
+    path = Path(path)
+    count = 0
+    if has_metadata(path):
+        with AnyReader([path]) as reader:
+            conns = [c for c in reader.connections if _matches(c.topic, suffixes)]
+            for conn, timestamp, raw in reader.messages(connections=conns):
+                try:
+                    msg = reader.deserialize(raw, conn.msgtype)
+                except Exception:  # noqa: BLE001 - an undecodable message is skipped
+                    continue
+                count += 1
+                if progress is not None and count % every == 0:
+                    progress(count)
+                yield conn.topic, timestamp, msg
+        return
+    files = _mcap_files(path)
+    if not files:
+        raise BagError(f'{path}: neither a rosbag2 directory nor an .mcap file')
+    from mcap.reader import NonSeekingReader
+    from mcap_ros2.decoder import DecoderFactory
+
+    for file in files:
+        with file.open('rb') as stream:
+            reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+            messages = reader.iter_decoded_messages()
+            while True:
+                try:
+                    schema, channel, message, decoded = next(messages)
+                except StopIteration:
+                    break
+                except Exception as exc:  # noqa: BLE001 - truncated tail of a killed writer
+                    print(f'{file}: stopped after {count} messages: {exc}', file=sys.stderr)
+                    break
+                del schema
+                if not _matches(channel.topic, suffixes):
+                    continue
+                count += 1
+                if progress is not None and count % every == 0:
+                    progress(count)
+                yield channel.topic, message.log_time, decoded
 
 
 def topic_messages(path: Path | str, suffix: str) -> list[tuple[int, Any]]:
     """(log time [ns], message) of every message on the topic ending in ``suffix``."""
-    out: list[tuple[int, Any]] = []
-    with AnyReader([Path(path)]) as reader:
-        conns = [c for c in reader.connections if c.topic.rstrip('/').endswith(suffix)]
-        for conn, timestamp, raw in reader.messages(connections=conns):
-            out.append((timestamp, reader.deserialize(raw, conn.msgtype)))
-    return out
+    return [(t, m) for _, t, m in iter_messages(path, [suffix])]
 
 
 def topic_counts(path: Path | str) -> dict[str, int]:
-    """Number of messages per topic."""
-    with AnyReader([Path(path)]) as reader:
-        return {c.topic: c.msgcount for c in reader.connections}
+    """Number of messages per topic (from the metadata, or by counting)."""
+    if has_metadata(path):
+        with AnyReader([Path(path)]) as reader:
+            return {c.topic: c.msgcount for c in reader.connections}
+    counts: dict[str, int] = {}
+    for topic, _, _ in iter_messages(path):
+        counts[topic] = counts.get(topic, 0) + 1
+    return counts
 
 
 def raw_messages(path: Path | str) -> dict[str, list[bytes]]:
@@ -47,21 +130,35 @@ def raw_messages(path: Path | str) -> dict[str, list[bytes]]:
     return out
 
 
-def read_run(path: Path | str) -> dict[str, np.ndarray]:
-    """Per-tick arrays of a recorded run, ordered by stamp.
+def stamp_ns(msg: Any) -> int:
+    """Header stamp of a decoded message [ns]."""
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
-    Keys: t, theta_d, theta, error, u, u_d, saturated, theta_b1..3, omega_est, p_a, p_b,
-    p_s, latency, period (SI units).
+
+FIELDS = ('t', 'theta_d', 'omega_d', 'theta', 'error', 'u', 'u_d', 'saturated', 'theta_b1',
+          'theta_b2', 'theta_b3', 'omega_est', 'p_a', 'p_b', 'p_s', 'latency', 'period')
+
+
+def read_run(path: Path | str, progress: Progress | None = None) -> dict[str, np.ndarray]:
+    """Per-tick arrays of a recorded run, ordered by stamp, in one pass over the bag.
+
+    Keys: ``FIELDS`` (SI units). Ticks without a pressure or reference message get NaN.
+
+    Raises:
+        BagError: when the bag has no controller_status messages.
     """
-    status = sorted((_stamp_ns(m), m) for _, m in topic_messages(path, STATUS))
+    status: dict[int, Any] = {}
+    pressures: dict[int, Any] = {}
+    references: dict[int, Any] = {}
+    for topic, _, msg in iter_messages(path, [STATUS, PRESSURES, REFERENCE], progress):
+        name = topic.rstrip('/').rsplit('/', 1)[-1]
+        {STATUS: status, PRESSURES: pressures, REFERENCE: references}[name][stamp_ns(msg)] = msg
     if not status:
-        raise ValueError(f'{path}: no {STATUS} messages')
-    pressures = {_stamp_ns(m): m for _, m in topic_messages(path, PRESSURES)}
-    n = len(status)
-    log = {key: np.zeros(n) for key in (
-        't', 'theta_d', 'theta', 'error', 'u', 'u_d', 'saturated', 'theta_b1', 'theta_b2',
-        'theta_b3', 'omega_est', 'p_a', 'p_b', 'p_s', 'latency', 'period')}
-    for i, (stamp, m) in enumerate(status):
+        raise BagError(f'{path}: no {STATUS} messages')
+    stamps = sorted(status)
+    log = {key: np.full(len(stamps), math.nan) for key in FIELDS}
+    for i, stamp in enumerate(stamps):
+        m = status[stamp]
         log['t'][i] = stamp * 1e-9
         log['theta_d'][i] = m.reference_angle
         log['theta'][i] = m.measured_angle
@@ -75,7 +172,9 @@ def read_run(path: Path | str) -> dict[str, np.ndarray]:
         log['latency'][i] = m.latency
         log['period'][i] = m.period
         p = pressures.get(stamp)
-        log['p_a'][i] = p.chamber_a if p is not None else math.nan
-        log['p_b'][i] = p.chamber_b if p is not None else math.nan
-        log['p_s'][i] = p.supply if p is not None else math.nan
+        if p is not None:
+            log['p_a'][i], log['p_b'][i], log['p_s'][i] = p.chamber_a, p.chamber_b, p.supply
+        r = references.get(stamp)
+        if r is not None:
+            log['omega_d'][i] = r.velocity
     return log
