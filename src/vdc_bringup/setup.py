@@ -26,6 +26,8 @@ setup(
     tests_require=['pytest'],
     entry_points={'console_scripts': [
         'recorder = vdc_bringup.recorder_node:main',
+        'replay = vdc_bringup.replay_node:main',
+        'analyze = vdc_bringup.analyze:main',
         'demo = vdc_bringup.demo:main',
         'offline = vdc_bringup.offline:main',
         'zn = vdc_bringup.zn:main',

@@ -81,28 +81,45 @@ def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
     files = _mcap_files(path)
     if not files:
         raise BagError(f'{path}: neither a rosbag2 directory nor an .mcap file')
-    from mcap.reader import NonSeekingReader
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
     from mcap_ros2.decoder import DecoderFactory
 
+    factory = DecoderFactory()
     for file in files:
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, Channel] = {}
+        decoders: dict[int, Any] = {}
         with file.open('rb') as stream:
-            reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
-            messages = reader.iter_decoded_messages()
+            records = StreamReader(stream, skip_magic=False).records
             while True:
                 try:
-                    schema, channel, message, decoded = next(messages)
+                    record = next(records)
                 except StopIteration:
                     break
-                except Exception as exc:  # noqa: BLE001 - truncated tail of a killed writer
-                    print(f'{file}: stopped after {count} messages: {exc}', file=sys.stderr)
+                except Exception as exc:  # noqa: BLE001 - the truncated tail of a killed writer
+                    print(f'{file}: read {count} messages, then stopped: {type(exc).__name__}',
+                          file=sys.stderr)
                     break
-                del schema
-                if not _matches(channel.topic, suffixes):
-                    continue
-                count += 1
-                if progress is not None and count % every == 0:
-                    progress(count)
-                yield channel.topic, message.log_time, decoded
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message):
+                    channel = channels.get(record.channel_id)
+                    if channel is None or not _matches(channel.topic, suffixes):
+                        continue
+                    decoder = decoders.get(channel.id)
+                    if decoder is None:
+                        schema = schemas.get(channel.schema_id)
+                        decoder = factory.decoder_for(channel.message_encoding, schema)
+                        if decoder is None:
+                            continue
+                        decoders[channel.id] = decoder
+                    count += 1
+                    if progress is not None and count % every == 0:
+                        progress(count)
+                    yield channel.topic, record.log_time, decoder(record.data)
 
 
 def topic_messages(path: Path | str, suffix: str) -> list[tuple[int, Any]]:

@@ -23,6 +23,7 @@ NODES = {
     'trajectory': ('trajectory_gen', 'trajectory_gen', 'trajectory.yaml'),
     'controller': ('vdc_controller', 'vdc_controller', 'controller.yaml'),
     'recorder': ('vdc_bringup', 'recorder', None),
+    'replay': ('vdc_bringup', 'replay', None),
 }
 
 
