@@ -45,8 +45,10 @@ def has_metadata(path: Path | str) -> bool:
     return path.is_dir() and (path / 'metadata.yaml').exists()
 
 
-def _matches(topic: str, suffixes: Sequence[str] | None) -> bool:
-    return suffixes is None or any(topic.rstrip('/').endswith(s) for s in suffixes)
+def _matches(topic: str, names: Sequence[str] | None) -> bool:
+    """The topic's last name component is one of ``names`` (namespaces do not matter)."""
+    return names is None or topic.rstrip('/').rsplit('/', 1)[-1] in {
+        n.strip('/').rsplit('/', 1)[-1] for n in names}
 
 
 def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
@@ -56,7 +58,7 @@ def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
 
     Args:
         path: rosbag2 directory, or a ``.mcap`` file / directory without metadata.yaml.
-        suffixes: topic-name endings to keep (``None``: all).
+        suffixes: last name components of the topics to keep (``None``: all).
         progress: called with the number of messages read so far.
         every: how many messages between two progress calls.
 
@@ -68,6 +70,8 @@ def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
     if has_metadata(path):
         with AnyReader([path]) as reader:
             conns = [c for c in reader.connections if _matches(c.topic, suffixes)]
+            if not conns:
+                return  # (an empty list would make rosbags read every connection)
             for conn, timestamp, raw in reader.messages(connections=conns):
                 try:
                     msg = reader.deserialize(raw, conn.msgtype)

@@ -1,0 +1,99 @@
+"""Write a run log as a rosbag2 (MCAP) bag without ROS: synthetic bags with known answers.
+
+The suite's message definitions are read from ``src/vdc_interfaces/msg`` (or the installed
+share) and registered in rosbags' type store, so the messages are the real CDR layout.
+Used by the analysis tests and the analysis benchmark.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+MSG_DIR = Path(__file__).resolve().parents[2] / 'vdc_interfaces' / 'msg'
+MESSAGES = ('Encoder', 'ChamberPressures', 'ValveCommand', 'Reference', 'ControllerStatus')
+
+
+def typestore() -> Any:
+    """Jazzy type store with the vdc_interfaces messages registered."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    directory = MSG_DIR
+    if not directory.exists():  # installed: the share directory holds the .msg files
+        from ament_index_python.packages import get_package_share_directory
+
+        directory = Path(get_package_share_directory('vdc_interfaces')) / 'msg'
+    for name in MESSAGES:
+        text = (directory / f'{name}.msg').read_text()
+        store.register(get_types_from_msg(text, f'vdc_interfaces/msg/{name}'))
+    return store
+
+
+def write_run(log: dict[str, np.ndarray], path: Path, period: float = 1e-3) -> Path:
+    """Write ``log`` (offline-experiment keys) as a lock-step bag at ``path``.
+
+    Every tick gets /clock, encoder, pressures, reference, valve_command and
+    controller_status, stamped and logged at t. Missing keys are written as NaN.
+    """
+    store = typestore()
+    ns = store.types
+    time_cls = ns['builtin_interfaces/msg/Time']
+    header_cls = ns['std_msgs/msg/Header']
+    nan = math.nan
+
+    def header(stamp: int) -> Any:
+        return header_cls(stamp=time_cls(sec=stamp // 10**9, nanosec=stamp % 10**9),
+                          frame_id='')
+
+    def get(key: str, i: int) -> float:
+        return float(log[key][i]) if key in log else nan
+
+    n = len(log['t'])
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conns = {name: writer.add_connection(topic, msgtype, typestore=store) for name, topic,
+             msgtype in (
+                 ('clock', '/clock', 'rosgraph_msgs/msg/Clock'),
+                 ('encoder', '/encoder', 'vdc_interfaces/msg/Encoder'),
+                 ('pressures', '/pressures', 'vdc_interfaces/msg/ChamberPressures'),
+                 ('reference', '/reference', 'vdc_interfaces/msg/Reference'),
+                 ('valve', '/valve_command', 'vdc_interfaces/msg/ValveCommand'),
+                 ('status', '/controller_status', 'vdc_interfaces/msg/ControllerStatus'))}
+    q = 2.0 * math.pi / 4096
+    for i in range(n):
+        stamp = int(round(float(log['t'][i]) * 1e9))
+        h = header(stamp)
+        msgs = {
+            'clock': ns['rosgraph_msgs/msg/Clock'](clock=h.stamp),
+            'encoder': ns['vdc_interfaces/msg/Encoder'](
+                header=h, counts=int(round(get('theta', i) / q)), angle=get('theta', i)),
+            'pressures': ns['vdc_interfaces/msg/ChamberPressures'](
+                header=h, supply=get('p_s', i), chamber_a=get('p_a', i),
+                chamber_b=get('p_b', i)),
+            'reference': ns['vdc_interfaces/msg/Reference'](
+                header=h, angle=get('theta_d', i), velocity=get('omega_d', i),
+                acceleration=nan),
+            'valve': ns['vdc_interfaces/msg/ValveCommand'](header=h, voltage=get('u', i)),
+            'status': ns['vdc_interfaces/msg/ControllerStatus'](
+                header=h, law=2, bsi_placement=2, tick=i, reference_angle=get('theta_d', i),
+                measured_angle=get('theta', i),
+                error=get('theta_d', i) - get('theta', i),
+                velocity_estimate=get('omega_est', i), required_velocity=nan,
+                required_acceleration=nan, required_torque=nan, required_force=nan,
+                pressure_force=nan, required_force_rate=nan, flow_function=nan,
+                valve_inverse_feasible=True, p_term=nan, i_term=nan, d_term=nan,
+                command_before_inverse=get('u_d', i), command=get('u', i),
+                saturated=bool(get('saturated', i) > 0.5),
+                theta_b=np.array([get('theta_b1', i), get('theta_b2', i),
+                                  get('theta_b3', i)]),
+                backlash_offset=0.0, estimates=np.full(11, nan), period=period,
+                jitter=0.0, latency=0.0),
+        }
+        for name, msg in msgs.items():
+            writer.write(conns[name], stamp, store.serialize_cdr(msg, msg.__msgtype__))
+    writer.close()
+    return path
