@@ -9,7 +9,7 @@ RUN := PYTHONPATH=$(SRC) $(PY)
 DURATION ?= 120
 OUT ?= results/offline
 
-.PHONY: setup ros demo offline zn test test-core lint bench clean
+.PHONY: setup ros demo offline analyze zn test test-core lint bench clean
 
 $(VENV)/.stamp: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ demo: ros
 offline: setup
 	$(RUN) -m vdc_bringup.offline --duration $(DURATION) --out $(OUT)
 
+## Analyse recorded runs: make analyze BAGS="bags/x/pid bags/x/vdc_bsi" OUT=results/report
+analyze: setup
+	$(RUN) -m vdc_bringup.analyze $(BAGS) --out $(if $(filter command line,$(origin OUT)),$(OUT),results/report)
+
 ## Ziegler-Nichols ultimate-gain experiment on the plant model.
 zn: setup
 	$(RUN) -m vdc_bringup.zn
@@ -54,6 +58,7 @@ lint: setup
 bench: ros
 	$(RUN) bench/bench_offline.py
 	$(RUN) bench/bench_integrator.py
+	$(RUN) bench/bench_analysis.py
 	tools/rosenv $(PY) bench/bench_lockstep.py
 	tools/rosenv $(PY) bench/bench_realtime.py
 	tools/rosenv $(PY) bench/bench_recorder.py
