@@ -58,7 +58,7 @@ def generate_launch_description() -> LaunchDescription:
                          {'sim.mode': mode, 'sim.duration': duration,
                           'sim.required_subscribers': [
                               'encoder=2', 'pressures=2', 'valve_command=2',
-                              'reference=2', 'controller_status=1']}],
+                              'reference=2', 'controller_status=1', '/clock=5']}],
              condition=IfCondition(LaunchConfiguration('plant'))),
     ])
     return LaunchDescription([*args, nodes])

@@ -121,10 +121,17 @@ class Graph:
 
 
 def required_subscribers(record: bool) -> list[str]:
-    """What the plant waits for before tick 0, so that nothing is lost from tick 0 on."""
+    """What the plant waits for before tick 0, so that nothing is lost from tick 0 on.
+
+    /clock counts every sim-time node's time source (trajectory, controller, recorder) plus
+    the trajectory's own subscription and the recorder's: if tick 0's clock went out before
+    the trajectory's subscription matched, reference 0 would never come and the lock-step
+    run would wait forever.
+    """
     extra = 1 if record else 0
     return [f'encoder={1 + extra}', f'pressures={1 + extra}', f'valve_command={1 + extra}',
-            f'reference={1 + extra}', f'controller_status={extra}']
+            f'reference={1 + extra}', f'controller_status={extra}',
+            f'/clock={3 + 2 * extra}']
 
 
 def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
