@@ -47,7 +47,7 @@ def run(record: bool, tmp: Path) -> tuple[float, dict[str, float]]:
 def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         rtf_rec, cpu_rec = run(True, Path(tmp))
-        rtf_plain, cpu_plain = run(False, Path(tmp))
+        rtf_plain, _ = run(False, Path(tmp))
     print(f'lock-step graph, vdc_bsi, T = 1 ms, {DURATION:g} s simulated, 2 cores')
     print(f'  with recorder:    RTF {rtf_rec:5.2f}  (goal 1.0: '
           f'{"met" if rtf_rec >= 1.0 else "NOT met"}, ratio {rtf_rec:.2f})')
@@ -58,7 +58,6 @@ def main() -> int:
     for name, share in sorted(cpu_rec.items()):
         print(f'    {name:>10s}: {100 * share:5.1f} %')
     print(f'    {"total":>10s}: {100 * total:5.1f} % of 200 %')
-    del cpu_plain
     return 0
 
 

@@ -131,3 +131,24 @@ def test_analysis_of_a_bag_without_metadata(recorded, tmp_path):
     assert 0 < n < len(full['t'])
     np.testing.assert_array_equal(log['u'][: n - 1], full['u'][: n - 1])
     assert math.isfinite(analyze.run_metrics(log, 0.5)['mu_s'])
+
+
+def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
+    import time
+
+    out, g = replay_into_recorder(tmp_path, recorded, {
+        'topics': ['/encoder'], 'start_offset': 2.0, 'loop': True, 'rate': 1.0})
+    try:
+        time.sleep(6.0)  # discovery, then about two passes over the last second
+        assert g.processes['replay'].poll() is None  # looping: still running
+    finally:
+        g.stop()
+    counts = bagio.topic_counts(out)
+    # Only the selected topic, plus the /clock the replay synthesises from the bag time
+    # because /clock itself was filtered out.
+    assert set(counts) == {'/encoder', '/clock'}
+    stamps = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'encoder')]
+    first_pass = stamps[:1000]
+    assert min(stamps) >= 2_000_000_000 - 20_000_000  # nothing before the offset
+    assert len(stamps) > 1000  # more than one pass: it looped
+    assert stamps[1000:2000] == first_pass[: len(stamps[1000:2000])]

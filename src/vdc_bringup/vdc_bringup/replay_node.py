@@ -30,6 +30,7 @@ from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from vdc_bringup.recorder_node import message_class
+from vdc_interfaces.msg import ValveCommand
 from vdc_ros_common import topics
 from vdc_ros_common.node_main import run_node
 from vdc_ros_common.params import ParameterError, declare_tree
@@ -89,8 +90,8 @@ class ReplayNode(Node):
         self.groups = 0
         self.group_stamp: int | None = None
         if self.paced:
-            pace_type = self.pace_type(str(values['pace_topic']))
-            self.create_subscription(pace_type, str(values['pace_topic']), self.on_pace,
+            # The paced node answers each tick with a command (vdc_interfaces/ValveCommand).
+            self.create_subscription(ValveCommand, str(values['pace_topic']), self.on_pace,
                                      topics.DATA_QOS)
         self.index = 0
         self.started = False
@@ -124,13 +125,6 @@ class ReplayNode(Node):
         if by_stamp:
             messages.sort(key=lambda m: m[1])
         return messages, types
-
-    def pace_type(self, topic: str) -> Any:
-        """Message class of the pace topic (ValveCommand unless the bag says otherwise)."""
-        from vdc_interfaces.msg import ValveCommand
-
-        del topic
-        return ValveCommand
 
     def on_pace(self, msg: Any) -> None:
         """One answer from the paced node: the next trigger may go."""
