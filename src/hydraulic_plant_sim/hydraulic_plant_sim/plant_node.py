@@ -31,7 +31,7 @@ from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
 from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import topics
-from vdc_ros_common.node_main import run_node
+from vdc_ros_common.node_main import flush_publishers, run_node
 from vdc_ros_common.params import ParameterError, declare_tree
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
@@ -174,6 +174,7 @@ class PlantSimNode(Node):
         self.get_logger().info(
             f'run complete: {self.tick} ticks, t = {self.tick * self.period:g} s, '
             f'{self.rejected} commands rejected')
+        flush_publishers(self)
         rclpy.try_shutdown()
 
     # ----------------------------------------------------------------- real-time

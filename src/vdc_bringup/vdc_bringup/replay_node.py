@@ -32,7 +32,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from vdc_bringup.recorder_node import message_class
 from vdc_interfaces.msg import ValveCommand
 from vdc_ros_common import topics
-from vdc_ros_common.node_main import run_node
+from vdc_ros_common.node_main import flush_publishers, run_node
 from vdc_ros_common.params import ParameterError, declare_tree
 from vdc_ros_common.timeutil import to_time
 
@@ -175,6 +175,7 @@ class ReplayNode(Node):
             self.start_wall = time.monotonic()
             return
         self.get_logger().info(f'replay complete: {self.index} messages')
+        flush_publishers(self)
         rclpy.try_shutdown()
 
 

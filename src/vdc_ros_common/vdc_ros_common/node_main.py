@@ -12,6 +12,18 @@ from rclpy.node import Node
 EXIT_BAD_PARAMETER = 2
 
 
+def flush_publishers(node: Node, timeout_s: float = 5.0) -> None:
+    """Wait until every reliable subscriber has acknowledged what ``node`` published.
+
+    A node that ends its own run (a bounded simulation, the end of a replay) calls this
+    before shutting down, so the last messages are not lost with the process.
+    """
+    from rclpy.duration import Duration
+
+    for publisher in node.publishers:
+        publisher.wait_for_all_acked(Duration(seconds=timeout_s))
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Create the node with ``factory`` and spin it until shutdown.
 
