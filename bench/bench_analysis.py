@@ -22,7 +22,7 @@ DURATION = 120.0
 def main() -> int:
     controller = make_controller('vdc_bsi', config.controller_parameters(), 1e-3)
     log = closed_loop.run(controller, config.plant_params(), config.reference_profile(),
-                          DURATION).data
+                          DURATION)
     with tempfile.TemporaryDirectory() as tmp:
         bag = synthetic.write_run(log, Path(tmp) / 'vdc_bsi')
         total = sum(bagio.topic_counts(bag).values())

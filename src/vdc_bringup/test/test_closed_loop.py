@@ -17,7 +17,7 @@ def runs():
     logs = {}
     for law in ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive'):
         controller = make_controller(law, flat, 1e-3)
-        logs[law] = closed_loop.run(controller, plant, profile, DURATION).data
+        logs[law] = closed_loop.run(controller, plant, profile, DURATION)
     return logs
 
 

@@ -81,7 +81,7 @@ def test_lock_step_run_matches_the_offline_run(bags, law, name):
     log = bagio.read_run(bags[name])
     controller = make_controller(law, config.controller_parameters(), 1e-3)
     offline = closed_loop.run(controller, config.plant_params(), config.reference_profile(),
-                              DURATION).data
+                              DURATION)
     for key in ('theta_d', 'theta', 'error', 'u', 'u_d', 'p_a', 'p_b'):
         assert np.max(np.abs(log[key] - offline[key])) <= 1e-9, key
     if law != 'pid':

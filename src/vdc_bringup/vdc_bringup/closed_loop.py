@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,19 +25,9 @@ Controller = PidController | VdcController
 Progress = Callable[[float], None]
 
 
-@dataclass
-class RunLog:
-    """Per-tick signals of one run (SI units; angles in rad, pressures in Pa)."""
-
-    data: dict[str, np.ndarray]
-
-    def __getitem__(self, key: str) -> np.ndarray:
-        return self.data[key]
-
-
 def run(controller: Controller, plant_params: PlantParams, profile: Profile, duration: float,
         dt: float = 1e-3, progress: Progress | None = None, progress_every: float = 5.0
-        ) -> RunLog:
+        ) -> dict[str, np.ndarray]:
     """Simulate ``duration`` seconds at control period ``dt``.
 
     The plant starts at rest, in static equilibrium at theta_d(0).
@@ -88,4 +77,4 @@ def run(controller: Controller, plant_params: PlantParams, profile: Profile, dur
             log['theta_b1'][k] = log['theta_b2'][k] = log['theta_b3'][k] = nan
         if progress is not None and (k + 1) % every == 0:
             progress((k + 1) / steps)
-    return RunLog(log)
+    return log

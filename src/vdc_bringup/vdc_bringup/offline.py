@@ -86,7 +86,7 @@ def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
     progress = None if quiet else _progress_printer(spec.name, duration)
     start = time.perf_counter()
     log = closed_loop.run(controller, plant, profile, duration, dt, progress,
-                          progress_every=max(duration / 4.0, dt)).data
+                          progress_every=max(duration / 4.0, dt))
     wall = time.perf_counter() - start
     summary = summarize(log, spec)
     if out is not None:
@@ -97,7 +97,7 @@ def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
 def summarize(log: dict[str, np.ndarray], spec: RunSpec | None = None,
               steady_window: float = 20.0) -> dict[str, Any]:
     """Summary entry of one run (``SUMMARY_KEYS`` plus a description)."""
-    metrics = tracking_metrics(log['t'], log['theta_d'], log['theta'], log['u'],
+    metrics = tracking_metrics(log['t'], log['theta_d'], log['theta'],
                                log['saturated'], steady_window=steady_window)
     theta_b = None
     if not math.isnan(float(log['theta_b1'][-1])):

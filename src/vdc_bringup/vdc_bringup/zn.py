@@ -37,7 +37,7 @@ def p_only_experiment(plant: PlantParams, kp: float, duration: float = 6.0,
     bias = 12.0 * DEG
     profile = Step(initial=bias, final=bias + step, t_step=0.2).validate()
     controller = PidController(PidGains(kp=kp, ki=0.0, kd=0.0))
-    log = closed_loop.run(controller, plant, profile, duration, dt).data
+    log = closed_loop.run(controller, plant, profile, duration, dt)
     keep = log['t'] >= settle
     return log['t'][keep], log['theta_true'][keep]
 

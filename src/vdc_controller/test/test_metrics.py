@@ -14,7 +14,7 @@ def test_known_error_gives_known_mu():
     error = np.radians(0.5) * np.sin(3.0 * t)  # 0.5 deg peak
     theta = theta_d - error
     saturated = (t < 6.0).astype(float)
-    m = tracking_metrics(t, theta_d, theta, np.zeros_like(t), saturated)
+    m = tracking_metrics(t, theta_d, theta, saturated)
     assert m['steady_max_abs_error_deg'] == pytest.approx(0.5, rel=1e-4)
     assert m['rms_error_deg'] == pytest.approx(0.5 / math.sqrt(2.0), rel=1e-3)
     # Measured motion: 10 deg/s from the sine plus 1.5 deg/s from the error term.

@@ -42,7 +42,7 @@ def measured_velocity(t: np.ndarray, theta: np.ndarray, half_window: float = 0.1
     return velocity
 
 
-def tracking_metrics(t: np.ndarray, theta_d: np.ndarray, theta: np.ndarray, u: np.ndarray,
+def tracking_metrics(t: np.ndarray, theta_d: np.ndarray, theta: np.ndarray,
                      saturated: np.ndarray, steady_window: float = 20.0) -> dict[str, float]:
     """The comparison metrics of one run.
 
@@ -50,7 +50,6 @@ def tracking_metrics(t: np.ndarray, theta_d: np.ndarray, theta: np.ndarray, u: n
         t: time [s].
         theta_d: reference angle [rad].
         theta: measured angle [rad].
-        u: valve command [V].
         saturated: 1 where the command was clamped at the valve limit.
         steady_window: length of the final window for the steady metrics [s].
 
@@ -59,7 +58,6 @@ def tracking_metrics(t: np.ndarray, theta_d: np.ndarray, theta: np.ndarray, u: n
         ``mu_s``, ``mu_thesis_s``, ``max_velocity_deg_s`` and
         ``valve_saturation_fraction``.
     """
-    del u
     error_deg = (theta_d - theta) * RAD2DEG
     steady = t >= (t[-1] - steady_window)
     steady_max = float(np.max(np.abs(error_deg[steady])))
