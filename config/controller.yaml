@@ -64,3 +64,10 @@ vdc_controller:
       rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: mechanical and friction estimates only; fluid/valve off (README: noise-driven drift)
       lower_ratio: 0.5              # [-] estimate: P-function bounds at 50 % of nominal
       upper_ratio: 1.5              # [-] estimate: and 150 %
+    supervisor:
+      stale_timeout: 0.02           # [s] issue 6: no encoder or pressure message for 20 ms -> 0 V
+      check_period: 0.002           # [s] estimate: age check every 2 periods; reaction <= 22 ms
+      angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, 32 deg below the thesis sine (4.9)
+      angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, 38 deg above the thesis sine (4.9)
+      pressure_min: -1.0e+5         # [Pa] estimate: a gauge pressure cannot read below -1 bar (vacuum)
+      pressure_max: 2.5e+7          # [Pa] datasheet Trafag NAH 8253: 250 bar full scale

@@ -128,13 +128,19 @@ def normalized_gradient_step(theta: list[float], xi: list[float], zeta: float,
 
     delta = theta^T xi - zeta (2.67), kappa = e + delta (2.66),
     theta_new = clip(theta - Gamma xi kappa / (1 + xi^T xi + delta^2), lower, upper).
+
+    A step that is not a number (a NaN or an infinity on both sides of the ratio) leaves
+    that entry where it is, so theta stays inside its box under any input.
     """
     n = len(theta)
     delta = sum(theta[i] * xi[i] for i in range(n)) - zeta
     kappa = error + delta
     norm = 1.0 + sum(x * x for x in xi) + delta * delta
-    return [clip(theta[i] - gamma[i] * xi[i] * kappa / norm, lower[i], upper[i])
-            for i in range(n)]
+    out = []
+    for i in range(n):
+        candidate = theta[i] - gamma[i] * xi[i] * kappa / norm
+        out.append(theta[i] if math.isnan(candidate) else clip(candidate, lower[i], upper[i]))
+    return out
 
 
 class AdaptiveBacklashInverse:
@@ -144,8 +150,16 @@ class AdaptiveBacklashInverse:
         self.gains = gains.validate()
         if not dt > 0.0:
             raise ControllerError(f'dt = {dt!r} must be > 0')
+        self.dt = dt
         self._a = math.exp(-dt / gains.error_filter_time_constant)
         self.reset()
+
+    def retune(self, gains: BacklashInverseGains) -> None:
+        """Use new (validated) gains from now on, keeping theta_b projected into its box."""
+        self.gains = gains.validate()
+        self._a = math.exp(-self.dt / gains.error_filter_time_constant)
+        self.theta_b = [clip(v, lo, hi) for v, lo, hi in
+                        zip(self.theta_b, gains.lower, gains.upper, strict=True)]
 
     def reset(self) -> None:
         """Back to theta_b0, right branch, empty filters."""
@@ -253,10 +267,19 @@ class MotionBacklashInverse:
         self.gains = gains.validate()
         if not dt > 0.0:
             raise ControllerError(f'dt = {dt!r} must be > 0')
-        self._a = math.exp(-dt / gains.error_filter_time_constant)
+        self.dt = dt
+        self.retune(gains)
+        self.reset()
+
+    def retune(self, gains: MotionBacklashGains) -> None:
+        """Use new (validated) gains from now on, keeping the gaps projected into the box."""
+        self.gains = gains.validate()
+        self._a = math.exp(-self.dt / gains.error_filter_time_constant)
         self._lower = (0.0, -gains.c_max)
         self._upper = (gains.c_max, 0.0)
-        self.reset()
+        if hasattr(self, 'c'):
+            self.c = [clip(v, lo, hi) for v, lo, hi in
+                      zip(self.c, self._lower, self._upper, strict=True)]
 
     def reset(self) -> None:
         """Initial gaps, no flank, zero offset, empty filters."""

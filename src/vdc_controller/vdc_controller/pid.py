@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 from vdc_controller.errors import ControllerError
 from vdc_controller.signal import HarrisonStotenDerivative
-from vdc_controller.types import Reference, Sample
+from vdc_controller.types import Reference, Sample, inputs_finite
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,31 @@ class PidController:
         self._integral = 0.0
         self._hs.reset()
 
+    def held(self) -> PidOutput:
+        """The fail-safe output of a period without a law update: 0 V, terms NaN."""
+        nan = math.nan
+        return PidOutput(0.0, 0.0, nan, self.gains.ki * self._integral, nan, nan, nan, False)
+
+    def resume(self) -> None:
+        """Restart the derivative window after a gap; the integral stays (no bump).
+
+        The integral did not run while the law was held, so it holds no wind-up; zeroing
+        it would step the command by k_I times its value.
+        """
+        self._hs.reset()
+
+    def retune(self, gains: PidGains) -> None:
+        """Use new gains from the next period; the integral of the error is kept."""
+        self.gains = gains.validate()
+
     def update(self, reference: Reference, sample: Sample, dt: float) -> PidOutput:
-        """Compute the valve command for this period."""
+        """Compute the valve command for this period.
+
+        A NaN or infinite input is not used: the output is ``held()`` (0 V) and the integral
+        and derivative window do not change.
+        """
+        if not inputs_finite(reference, sample):
+            return self.held()
         g = self.gains
         omega = self._hs.update(sample.theta, dt)
         error = reference.theta - sample.theta

@@ -30,6 +30,7 @@ from typing import Any
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
 from vdc_controller.errors import ControllerError
 from vdc_controller.pid import PidController, PidGains
+from vdc_controller.supervisor import SupervisorConfig
 from vdc_controller.valve_inverse import ValveModel
 from vdc_controller.vdc import VdcAdaptation, VdcConfig, VdcController, VdcGains, VdcModel
 
@@ -53,7 +54,7 @@ def default_sections() -> dict[str, Any]:
     """The default object of every parameter section (Table 4.1 where it applies)."""
     return {'pid': THESIS_PID, 'vdc': VdcGains(), 'model': VdcModel(), 'valve': ValveModel(),
             'bsi': BacklashInverseGains(), 'motion_bsi': MotionBacklashGains(),
-            'adaptation': VdcAdaptation()}
+            'adaptation': VdcAdaptation(), 'supervisor': SupervisorConfig()}
 
 
 def default_parameters() -> dict[str, Any]:
@@ -176,3 +177,22 @@ def make_controller(law: str, flat: Mapping[str, Any], dt: float
     if law == 'pid':
         return PidController(pid_gains(flat))
     return VdcController(vdc_config(law, flat), dt)
+
+
+def supervisor_config(flat: Mapping[str, Any]) -> SupervisorConfig:
+    """Input supervision settings: defaults overridden by ``supervisor.*`` entries."""
+    _, sections = split(flat)
+    return _build_section('supervisor', sections['supervisor'], SupervisorConfig()).validate()
+
+
+def retune(controller: PidController | VdcController, law: str,
+           flat: Mapping[str, Any]) -> None:
+    """Apply the parameters ``flat`` to a running ``controller`` of ``law``, keeping its state.
+
+    Raises:
+        ControllerError: for an invalid value (the controller is left unchanged).
+    """
+    if isinstance(controller, PidController):
+        controller.retune(pid_gains(flat))
+    else:
+        controller.retune(vdc_config(law, flat))

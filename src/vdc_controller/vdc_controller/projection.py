@@ -14,6 +14,8 @@ the bounds, which the continuous law guarantees and the plain Euler step would n
 
 from __future__ import annotations
 
+import math
+
 from vdc_controller.errors import ControllerError
 
 
@@ -28,8 +30,14 @@ def projection_rate(value: float, s: float, rho: float, lower: float, upper: flo
 
 def projected_step(value: float, s: float, rho: float, lower: float, upper: float,
                    dt: float) -> float:
-    """One discrete update: clip(value + dt * projection_rate(...), lower, upper)."""
+    """One discrete update: clip(value + dt * projection_rate(...), lower, upper).
+
+    A NaN step (a NaN driving signal, or infinity times zero) leaves ``value`` unchanged, so
+    the estimate stays inside the bounds under any input sequence.
+    """
     new = value + dt * projection_rate(value, s, rho, lower, upper)
+    if math.isnan(new):
+        return value
     if new < lower:
         return lower
     if new > upper:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterable
 from typing import NamedTuple, Protocol
 
 
@@ -51,3 +53,13 @@ class SensorSample(NamedTuple):
     p_a: float
     p_b: float
     p_s: float
+
+
+def all_finite(values: Iterable[float]) -> bool:
+    """True when every value is a finite number (no NaN, no infinity)."""
+    return all(math.isfinite(v) for v in values)
+
+
+def inputs_finite(reference: Reference, sample: Sample) -> bool:
+    """True when the reference and the sample hold only finite numbers."""
+    return all_finite((*reference, sample.theta, sample.p_a, sample.p_b, sample.p_s))

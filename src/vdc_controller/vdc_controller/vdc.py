@@ -69,9 +69,9 @@ from vdc_controller.backlash import (
     MotionBacklashInverse,
 )
 from vdc_controller.errors import ControllerError
-from vdc_controller.projection import check_bounds, projected_step
+from vdc_controller.projection import check_bounds, clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
-from vdc_controller.types import Reference, Sample
+from vdc_controller.types import Reference, Sample, inputs_finite
 from vdc_controller.valve_inverse import ValveModel
 
 RAD2DEG = 180.0 / math.pi
@@ -307,6 +307,64 @@ class VdcController:
             self._motion_bsi.reset()
         self.estimates = list(self._nominal)
 
+    def held(self) -> VdcOutput:
+        """The fail-safe output of a period without a law update: 0 V, terms NaN."""
+        nan = math.nan
+        theta_b = None
+        if self._bsi is not None:
+            theta_b = (self._bsi.theta_b[0], self._bsi.theta_b[1], self._bsi.theta_b[2])
+        elif self._motion_bsi is not None:
+            theta_b = self._motion_bsi.theta_b
+        motion = self._motion_bsi
+        return VdcOutput(
+            u=0.0, u_d=0.0, error=nan, omega=nan, omega_r=nan, omega_r_dot=nan, tau_r=nan,
+            f_pr=nan, f_p=nan, f_pr_dot=nan, u_fd=nan, feasible=False, saturated=False,
+            theta_b=theta_b, backlash_offset=motion.offset if motion is not None else 0.0,
+            estimates=tuple(self.estimates))
+
+    def resume(self) -> None:
+        """Restart the signal windows after a gap; estimates and theta_b stay.
+
+        The Harrison-Stoten windows (4.1) and the GMA filters (4.2) would otherwise treat
+        the last sample before the gap as one period old; the adaptive estimates and the
+        backlash parameters did not change while the law was held, so they carry over.
+        """
+        self._hs_theta.reset()
+        self._hs_force.reset()
+        for gma in self._gma:
+            gma.reset()
+
+    def retune(self, config: VdcConfig) -> None:
+        """Use a new configuration from the next period, keeping the learnt state.
+
+        The structure (backlash placement, adaptation on or off) must not change. The
+        estimates are projected into the new bounds (or follow a new nominal model when
+        adaptation is off), and the backlash inverse keeps its theta_b inside its box.
+
+        Raises:
+            ControllerError: if the configuration is invalid or changes the structure.
+        """
+        config = config.validate()
+        old = self.config
+        if (config.bsi_placement, config.adaptation.enabled) != (
+                old.bsi_placement, old.adaptation.enabled):
+            raise ControllerError('bsi_placement and the law cannot change at run time')
+        self.config = config
+        for gma in self._gma:
+            gma.sigma = config.gains.gma_sigma
+        if self._bsi is not None:
+            self._bsi.retune(config.bsi)
+        if self._motion_bsi is not None:
+            self._motion_bsi.retune(config.motion_bsi)
+        nominal = config.model.estimates()
+        self._nominal = tuple(nominal)
+        if not config.adaptation.enabled:
+            self.estimates = list(nominal)
+            return
+        ad = config.adaptation
+        self.estimates = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
+                          for e, n in zip(self.estimates, nominal, strict=True)]
+
     @property
     def backlash_inverse(self) -> AdaptiveBacklashInverse | None:
         """The valve-placement backlash inverse, if configured."""
@@ -320,7 +378,13 @@ class VdcController:
                        c_n1=e[8], c_p2=e[9], c_n2=e[10])
 
     def update(self, reference: Reference, sample: Sample, dt: float) -> VdcOutput:
-        """Compute the valve command for this period (laws in the module docstring)."""
+        """Compute the valve command for this period (laws in the module docstring).
+
+        A NaN or infinite input is not used: the output is ``held()`` (0 V) and no state
+        changes.
+        """
+        if not inputs_finite(reference, sample):
+            return self.held()
         cfg = self.config
         g = cfg.gains
         m = cfg.model
