@@ -6,6 +6,12 @@ trajectory_gen:
     control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
     lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
     duration: 0.0                   # [s] issue 3: the plant's duration, so no reference follows the last tick; 0 = unbounded
+    check_horizon: 300.0            # [s] estimate: start-up limit scan of an unbounded run, 5 sine periods of (4.9) and the chirp's sweep
+    limits:
+      angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
+      angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max
+      velocity_max: 1.0             # [rad/s] estimate: 5.7x the thesis sine's peak (4.9), 2.3x the default chirp's
+      acceleration_max: 10.0        # [rad/s^2] estimate: 57x the sine's peak, 1.8x the default chirp's (2 deg at 2 Hz)
     sine:
       amplitude: 0.17453293         # [rad] thesis (4.9): 10 deg
       bias: 0.20943951              # [rad] thesis (4.9): 12 deg

@@ -27,6 +27,7 @@ setup(
     entry_points={'console_scripts': [
         'recorder = vdc_bringup.recorder_node:main',
         'replay = vdc_bringup.replay_node:main',
+        'bag_recover = vdc_bringup.recover:main',
         'analyze = vdc_bringup.analyze:main',
         'demo = vdc_bringup.demo:main',
         'offline = vdc_bringup.offline:main',

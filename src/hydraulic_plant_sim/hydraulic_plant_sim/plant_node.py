@@ -14,6 +14,13 @@ Modes (parameter ``sim.mode``):
   command held and publishes the samples. A command older than ``sim.command_timeout``
   counts as 0 V (the valve's dead-man).
 
+Fail-safes: a command that is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is
+rejected, counted and replaced by 0 V (in lock-step the tick still advances, at 0 V). The
+dead-man engaging and releasing, and each rejected command, are reported on
+``/diagnostics`` (with the command's age when the dead-man engaged), and once a second with
+the counters. Only ``sim.command_timeout`` may change at run time; it is validated as at
+start-up.
+
 Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml``
 """
 
@@ -22,17 +29,20 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from typing import Any
 
 import rclpy
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
 from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
-from vdc_ros_common import topics
+from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import flush_publishers, run_node
-from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 SIM_DEFAULTS = {
@@ -58,6 +68,18 @@ def plant_defaults() -> dict[str, object]:
     return {f.name: getattr(PlantParams(), f.name) for f in dataclasses.fields(PlantParams)}
 
 
+def command_timeout(value: object) -> float:
+    """Validated ``sim.command_timeout`` [s].
+
+    Raises:
+        ParameterError: unless 0 < value <= 1 s.
+    """
+    timeout = float(value)  # type: ignore[arg-type]
+    if not 0.0 < timeout <= 1.0:
+        raise ParameterError(f'sim.command_timeout = {timeout}: must lie in (0, 1] s')
+    return timeout
+
+
 def parse_required(entries: list[str]) -> dict[str, int]:
     """``['encoder=2', ...]`` -> ``{'encoder': 2}``.
 
@@ -79,7 +101,10 @@ class PlantSimNode(Node):
 
     def __init__(self) -> None:
         super().__init__('hydraulic_plant_sim')
-        values = declare_tree(self, {**SIM_DEFAULTS, **plant_defaults()}, SIM_DESCRIPTIONS)
+        defaults = {**SIM_DEFAULTS, **plant_defaults()}
+        self.values = declare_tree(self, defaults, SIM_DESCRIPTIONS,
+                                   read_only=[k for k in defaults if k != 'sim.command_timeout'])
+        values = dict(self.values)
         self.mode = str(values.pop('sim.mode'))
         if self.mode not in ('lockstep', 'realtime'):
             raise ParameterError(f'sim.mode = {self.mode!r}: must be lockstep or realtime')
@@ -89,9 +114,7 @@ class PlantSimNode(Node):
         duration = float(values.pop('sim.duration'))
         if duration < 0.0:
             raise ParameterError(f'sim.duration = {duration}: must be >= 0')
-        self.timeout = float(values.pop('sim.command_timeout'))
-        if not self.timeout > 0.0:
-            raise ParameterError(f'sim.command_timeout = {self.timeout}: must be > 0')
+        self.timeout = command_timeout(values.pop('sim.command_timeout'))
         self.required = parse_required(values.pop('sim.required_subscribers'))
         initial_angle = float(values.pop('sim.initial_angle'))
         params = PlantParams.from_mapping(values)
@@ -101,6 +124,9 @@ class PlantSimNode(Node):
         self.tick = 0
         self.done = False
         self.rejected = 0
+        self.deadman_events = 0
+        self.deadman = True  # real time: 0 V until the first valid command
+        self.applied = 0.0
 
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
@@ -117,6 +143,9 @@ class PlantSimNode(Node):
             self.start_timer = self.create_timer(0.05, self.on_start_check)
         else:
             self.create_timer(self.period, self.on_realtime_tick)
+        self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360')
+        self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(
             f'{self.mode} plant, T = {self.period * 1e3:g} ms, '
             f'{"unbounded" if self.ticks == 0 else f"{self.ticks} ticks"}')
@@ -145,11 +174,37 @@ class PlantSimNode(Node):
         self.clock_pub.publish(Clock(clock=to_time(stamp_ns)))
         self.publish_samples(stamp_ns)
 
+    def apply_parameters(self, values: dict[str, Any]) -> None:
+        """Run-time change of ``sim.command_timeout`` (the others are read-only)."""
+        self.timeout = command_timeout(values['sim.command_timeout'])
+
+    def on_summary(self) -> None:
+        """Once a second: the fail-safe counters on /diagnostics."""
+        self.diagnostics.publish(
+            diagnostics.WARN if self.deadman else diagnostics.OK,
+            'dead-man: valve at 0 V' if self.deadman else 'running', self.counters())
+
+    def counters(self) -> dict[str, object]:
+        """Diagnostic values of the valve fail-safes."""
+        return {'applied voltage [V]': self.applied, 'rejected commands [-]': self.rejected,
+                'dead-man events [-]': self.deadman_events, 'ticks [-]': self.tick}
+
     def on_command(self, msg: ValveCommand) -> None:
-        """Lock-step: integrate when the awaited command arrives. Real-time: hold it."""
+        """Lock-step: integrate when the awaited command arrives. Real-time: hold it.
+
+        A NaN, infinite or out-of-range voltage is rejected: counted, reported and replaced
+        by 0 V. In real time the dead-man keeps timing the last valid command.
+        """
         voltage = msg.voltage
-        if not math.isfinite(voltage):
+        if not (math.isfinite(voltage) and abs(voltage) <= ValveCommand.VOLTAGE_LIMIT):
             self.rejected += 1
+            self.diagnostics.publish(
+                diagnostics.WARN, f'rejected command {voltage!r} V: not in '
+                f'[-{ValveCommand.VOLTAGE_LIMIT:g}, {ValveCommand.VOLTAGE_LIMIT:g}] V; 0 V',
+                self.counters())
+            if self.mode == 'realtime':
+                self.command = 0.0
+                return
             voltage = 0.0
         if self.mode == 'realtime':
             self.command = voltage
@@ -158,6 +213,7 @@ class PlantSimNode(Node):
         if not self.started or self.done or to_ns(msg.header.stamp) != self.tick * self.period_ns:
             self.rejected += 1
             return
+        self.applied = voltage
         self.plant.step(voltage, self.period)
         self.tick += 1
         if self.ticks and self.tick % max(1, self.ticks // 10) == 0:
@@ -188,8 +244,22 @@ class PlantSimNode(Node):
         elapsed = self.period if self.last_tick_wall is None else now - self.last_tick_wall
         self.last_tick_wall = now
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
-        fresh = now - self.command_wall <= self.timeout
-        self.plant.step(self.command if fresh else 0.0, dt)
+        age = now - self.command_wall
+        fresh = age <= self.timeout
+        if fresh == self.deadman:  # the dead-man engages or releases
+            self.deadman = not fresh
+            if self.deadman:
+                self.deadman_events += 1
+                if math.isfinite(age):
+                    text = f'dead-man: last valid command {age * 1e3:.1f} ms old, valve at 0 V'
+                    self.get_logger().warning(text)
+                    self.diagnostics.publish(diagnostics.WARN, text,
+                                             {'command age [s]': age, **self.counters()})
+            else:
+                self.diagnostics.publish(diagnostics.OK, 'valid commands again',
+                                         self.counters())
+        self.applied = self.command if fresh else 0.0
+        self.plant.step(self.applied, dt)
         self.tick += 1
         self.publish_samples(self.get_clock().now().nanoseconds)
         if self.ticks and self.tick >= self.ticks:

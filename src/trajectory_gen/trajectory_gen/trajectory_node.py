@@ -7,6 +7,13 @@ waiting; ``duration`` (set to the plant's) stops it at the run's last tick, so a
 exactly one reference per tick.
 Real-time: a wall-clock timer publishes the reference for the current time.
 
+Limits (``limits.*``, ``trajectory_gen.limits``): at start-up the profile is sampled over
+``duration`` (or ``check_horizon`` when unbounded) and refused, with its peak, if it leaves
+the angle, velocity or acceleration limits. Every published sample also passes a clip;
+a clipped sample carries its ``LIMITED_*`` bits and is counted, logged and reported on
+``/diagnostics``. The profile and the limits may change at run time (``ros2 param set``):
+the candidate goes through the same validation and scan, or is refused.
+
 Run: ``ros2 run trajectory_gen trajectory_gen --ros-args --params-file config/trajectory.yaml``
 """
 
@@ -15,14 +22,17 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from trajectory_gen.profiles import PROFILES, Profile, make_profile
+from trajectory_gen.limits import ReferenceLimiter, ReferenceLimits, check_profile
+from trajectory_gen.profiles import PROFILES, Profile, ProfileError, make_profile
 from vdc_interfaces.msg import Reference
-from vdc_ros_common import topics
+from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
-from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
 from vdc_ros_common.timeutil import NS_PER_S, period_ns, to_ns, to_time
 
 NODE_DEFAULTS: dict[str, Any] = {
@@ -31,13 +41,22 @@ NODE_DEFAULTS: dict[str, Any] = {
     'control_period': 0.001,
     'lookahead': 1,
     'duration': 0.0,
+    'check_horizon': 300.0,
+    **{f'limits.{f.name}': getattr(ReferenceLimits(), f.name)
+       for f in dataclasses.fields(ReferenceLimits)},
 }
+READ_ONLY = ('mode', 'control_period', 'lookahead', 'duration', 'check_horizon')
 DESCRIPTIONS = {
     'profile': f'profile kind: {" | ".join(PROFILES)}',
     'mode': 'lockstep (driven by /clock) | realtime (wall-clock timer)',
     'control_period': 'reference sample period T [s]',
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
     'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
+    'check_horizon': 'start-up scan of the profile against the limits if unbounded [s]',
+    'limits.angle_min': 'lowest reference angle [rad]',
+    'limits.angle_max': 'highest reference angle [rad]',
+    'limits.velocity_max': 'largest |reference velocity| [rad/s]',
+    'limits.acceleration_max': 'largest |reference acceleration| [rad/s^2]',
 }
 
 
@@ -56,14 +75,9 @@ class TrajectoryNode(Node):
 
     def __init__(self) -> None:
         super().__init__('trajectory_gen')
-        values = declare_tree(self, {**NODE_DEFAULTS, **profile_defaults()}, DESCRIPTIONS)
-        kind = str(values['profile'])
-        if kind not in PROFILES:
-            raise ParameterError(f'profile = {kind!r}: must be one of {sorted(PROFILES)}')
-        prefix = f'{kind}.'
-        fields = {k[len(prefix):]: (tuple(v) if isinstance(v, list) else v)
-                  for k, v in values.items() if k.startswith(prefix)}
-        self.profile: Profile = make_profile(kind, **fields)
+        self.values = declare_tree(self, {**NODE_DEFAULTS, **profile_defaults()}, DESCRIPTIONS,
+                                   read_only=READ_ONLY)
+        values = self.values
         self.period = float(values['control_period'])
         if not 0.0 < self.period <= 0.1:
             raise ParameterError(f'control_period = {self.period}: must lie in (0, 0.1] s')
@@ -74,6 +88,10 @@ class TrajectoryNode(Node):
         duration = float(values['duration'])
         if duration < 0.0:
             raise ParameterError(f'duration = {duration}: must be >= 0')
+        self.horizon = duration if duration > 0.0 else float(values['check_horizon'])
+        if not self.horizon > 0.0:
+            raise ParameterError(f'check_horizon = {self.horizon}: must be > 0')
+        self.profile, self.limiter = self.build(values)
         self.period_ns = period_ns(self.period)
         self.last_tick = int(round(duration / self.period)) - 1 if duration > 0.0 else None
         self.next_tick = 0
@@ -84,12 +102,56 @@ class TrajectoryNode(Node):
             self.create_timer(self.period, self.on_timer)
         else:
             raise ParameterError(f'mode = {self.mode!r}: must be lockstep or realtime')
-        self.get_logger().info(f'{kind} reference, {self.mode}')
+        self.diagnostics = diagnostics.Diagnostics(self)
+        self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.reported_clipped = 0
+        validate_changes(self, self.values, self.apply_parameters)
+        self.get_logger().info(f'{values["profile"]} reference, {self.mode}')
+
+    def build(self, values: dict[str, Any]) -> tuple[Profile, ReferenceLimiter]:
+        """Profile and limiter from parameter values, scanned against the limits.
+
+        Raises:
+            ProfileError: for an invalid profile or limit, or a profile outside the limits.
+        """
+        kind = str(values['profile'])
+        if kind not in PROFILES:
+            raise ParameterError(f'profile = {kind!r}: must be one of {sorted(PROFILES)}')
+        prefix = f'{kind}.'
+        fields = {k[len(prefix):]: (tuple(v) if isinstance(v, list) else v)
+                  for k, v in values.items() if k.startswith(prefix)}
+        profile = make_profile(kind, **fields)
+        limits = ReferenceLimits(**{k[len('limits.'):]: float(v) for k, v in values.items()
+                                    if k.startswith('limits.')}).validate()
+        try:
+            check_profile(profile, limits, self.horizon, self.period)
+        except ProfileError as exc:
+            raise ProfileError(f'{kind} profile refused: {exc}') from None
+        return profile, ReferenceLimiter(limits)
+
+    def apply_parameters(self, values: dict[str, Any]) -> None:
+        """Run-time change: the new profile and limits pass the start-up checks or nothing."""
+        profile, limiter = self.build(values)
+        limiter.clipped = self.limiter.clipped
+        self.profile, self.limiter = profile, limiter
+
+    def on_summary(self) -> None:
+        """Once a second: clipped samples on /diagnostics (WARN while the count grows)."""
+        clipped = self.limiter.clipped
+        growing = clipped > self.reported_clipped
+        if growing:
+            self.get_logger().warning(f'{clipped - self.reported_clipped} reference samples '
+                                      'clipped to limits.* in the last second')
+        self.reported_clipped = clipped
+        self.diagnostics.publish(diagnostics.WARN if growing else diagnostics.OK,
+                                 'reference clipped to its limits' if growing else 'running',
+                                 {'clipped samples [-]': clipped,
+                                  'published samples [-]': self.next_tick})
 
     def publish(self, t: float, stamp_ns: int) -> None:
         """Publish the profile at time ``t`` [s] with the given stamp."""
-        theta, omega, alpha = self.profile(t)
-        msg = Reference(angle=theta, velocity=omega, acceleration=alpha)
+        theta, omega, alpha, limited = self.limiter.apply(*self.profile(t))
+        msg = Reference(angle=theta, velocity=omega, acceleration=alpha, limited=int(limited))
         msg.header.stamp = to_time(stamp_ns)
         self.pub.publish(msg)
 

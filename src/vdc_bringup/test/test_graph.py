@@ -68,8 +68,12 @@ def test_exactly_one_message_per_tick_on_every_topic(bags):
 
 
 def test_two_lock_step_runs_record_identical_messages(bags):
+    # Every data topic; /diagnostics is the nodes' once-a-second health report on the wall
+    # clock, so its count depends on how long a run took.
     first = bagio.raw_messages(bags['first'])
     second = bagio.raw_messages(bags['second'])
+    assert len(first.pop('/diagnostics')) > 0
+    second.pop('/diagnostics')
     assert first.keys() == second.keys()
     for topic in first:
         assert len(first[topic]) == len(second[topic]), topic

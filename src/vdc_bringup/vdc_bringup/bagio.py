@@ -7,7 +7,9 @@ record. Topics nobody asked for, or whose schema cannot be decoded, are skipped.
 
 ``read_run`` rebuilds, per control tick, the signals the metrics need from
 ``controller_status`` (reference, measurement, command, estimates, timing), ``pressures``
-and ``reference``, under the names the offline experiment's logs use.
+and ``reference``, under the names the offline experiment's logs use. Periods the
+controller held at 0 V (``law_held``: stale or NaN inputs) carry no tracking data and are
+left out.
 """
 
 from __future__ import annotations
@@ -86,7 +88,6 @@ def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
     if not files:
         raise BagError(f'{path}: neither a rosbag2 directory nor an .mcap file')
     from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
     from mcap_ros2.decoder import DecoderFactory
 
     factory = DecoderFactory()
@@ -94,36 +95,50 @@ def iter_messages(path: Path | str, suffixes: Sequence[str] | None = None,
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
         decoders: dict[int, Any] = {}
-        with file.open('rb') as stream:
-            records = StreamReader(stream, skip_magic=False).records
-            while True:
-                try:
-                    record = next(records)
-                except StopIteration:
-                    break
-                except Exception as exc:  # noqa: BLE001 - the truncated tail of a killed writer
-                    print(f'{file}: read {count} messages, then stopped: {type(exc).__name__}',
-                          file=sys.stderr)
-                    break
-                if isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Message):
-                    channel = channels.get(record.channel_id)
-                    if channel is None or not _matches(channel.topic, suffixes):
-                        continue
-                    decoder = decoders.get(channel.id)
+        for record in mcap_records(file):
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Message):
+                channel = channels.get(record.channel_id)
+                if channel is None or not _matches(channel.topic, suffixes):
+                    continue
+                decoder = decoders.get(channel.id)
+                if decoder is None:
+                    schema = schemas.get(channel.schema_id)
+                    decoder = factory.decoder_for(channel.message_encoding, schema)
                     if decoder is None:
-                        schema = schemas.get(channel.schema_id)
-                        decoder = factory.decoder_for(channel.message_encoding, schema)
-                        if decoder is None:
-                            continue
-                        decoders[channel.id] = decoder
-                    count += 1
-                    if progress is not None and count % every == 0:
-                        progress(count)
-                    yield channel.topic, record.log_time, decoder(record.data)
+                        continue
+                    decoders[channel.id] = decoder
+                count += 1
+                if progress is not None and count % every == 0:
+                    progress(count)
+                yield channel.topic, record.log_time, decoder(record.data)
+
+
+def mcap_records(file: Path) -> Iterator[Any]:
+    """Every MCAP record of ``file`` up to the first one that cannot be read.
+
+    The tail of a file whose writer was killed (a chunk cut mid-record, no summary, no
+    footer) ends the iteration with a note on stderr instead of an exception.
+    """
+    from mcap.stream_reader import StreamReader
+
+    with file.open('rb') as stream:
+        records = StreamReader(stream, skip_magic=False).records
+        count = 0
+        while True:
+            try:
+                record = next(records)
+            except StopIteration:
+                return
+            except Exception as exc:  # noqa: BLE001 - the truncated tail of a killed writer
+                print(f'{file}: read {count} records, then stopped: {type(exc).__name__}',
+                      file=sys.stderr)
+                return
+            count += 1
+            yield record
 
 
 def topic_messages(path: Path | str, suffix: str) -> list[tuple[int, Any]]:
@@ -173,6 +188,8 @@ def read_run(path: Path | str, progress: Progress | None = None) -> dict[str, np
     references: dict[int, Any] = {}
     for topic, _, msg in iter_messages(path, [STATUS, PRESSURES, REFERENCE], progress):
         name = topic.rstrip('/').rsplit('/', 1)[-1]
+        if name == STATUS and getattr(msg, 'law_held', False):
+            continue  # a fail-safe 0 V period (stale or NaN input): no law, no tracking
         {STATUS: status, PRESSURES: pressures, REFERENCE: references}[name][stamp_ns(msg)] = msg
     if not status:
         raise BagError(f'{path}: no {STATUS} messages')

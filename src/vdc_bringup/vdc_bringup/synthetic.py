@@ -76,10 +76,11 @@ def write_run(log: dict[str, np.ndarray], path: Path, period: float = 1e-3) -> P
                 chamber_b=get('p_b', i)),
             'reference': ns['vdc_interfaces/msg/Reference'](
                 header=h, angle=get('theta_d', i), velocity=get('omega_d', i),
-                acceleration=nan),
+                acceleration=nan, limited=0),
             'valve': ns['vdc_interfaces/msg/ValveCommand'](header=h, voltage=get('u', i)),
             'status': ns['vdc_interfaces/msg/ControllerStatus'](
-                header=h, law=2, bsi_placement=2, tick=i, reference_angle=get('theta_d', i),
+                header=h, law=2, bsi_placement=2, tick=i, faults=0, law_held=False,
+                rejected_inputs=0, stale_events=0, reference_angle=get('theta_d', i),
                 measured_angle=get('theta', i),
                 error=get('theta_d', i) - get('theta', i),
                 velocity_estimate=get('omega_est', i), required_velocity=nan,

@@ -171,9 +171,28 @@ def vdc_config(law: str, flat: Mapping[str, Any]) -> VdcConfig:
                      bsi=bsi, motion_bsi=motion).validate()
 
 
+def validate_parameters(flat: Mapping[str, Any]) -> None:
+    """Validate every section of ``flat``, whichever law will use it.
+
+    A bad ``pid.kp`` must stop a node running ``vdc_bsi`` too: the value is in its
+    parameter file and would take effect silently with the next change of law.
+
+    Raises:
+        ControllerError: naming the first invalid parameter and its range.
+    """
+    pid_gains(flat)
+    for placement in ('valve', 'motion'):
+        vdc_config('vdc_adaptive', {**flat, 'bsi_placement': placement})
+    supervisor_config(flat)
+
+
 def make_controller(law: str, flat: Mapping[str, Any], dt: float
                     ) -> PidController | VdcController:
-    """Controller for ``law`` with parameters ``flat`` and control period ``dt`` [s]."""
+    """Controller for ``law`` with parameters ``flat`` and control period ``dt`` [s].
+
+    Every section is validated (``validate_parameters``), not only the law's own.
+    """
+    validate_parameters(flat)
     if law == 'pid':
         return PidController(pid_gains(flat))
     return VdcController(vdc_config(law, flat), dt)

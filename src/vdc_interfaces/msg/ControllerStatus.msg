@@ -14,6 +14,18 @@ uint8 law                          # LAW_* [-]
 uint8 bsi_placement                # PLACEMENT_* [-]
 uint64 tick                        # control period index since start [-]
 
+# Input supervision (vdc_controller.supervisor). While the encoder or pressures are stale, or
+# an input of the period was NaN/inf, the law is held and the valve gets 0 V.
+uint16 FAULT_STALE_ENCODER = 1
+uint16 FAULT_STALE_PRESSURES = 2
+uint16 FAULT_NONFINITE_INPUT = 4
+uint16 FAULT_ANGLE_RANGE = 8
+uint16 FAULT_PRESSURE_RANGE = 16
+uint16 faults                      # FAULT_* bits of this period [-]
+bool law_held                      # the law did not run this period; command = 0 V [-]
+uint64 rejected_inputs             # NaN/inf input messages rejected since start [-]
+uint64 stale_events                # transitions into the stale state since start [-]
+
 # Tracking.
 float64 reference_angle            # theta_d [rad]
 float64 measured_angle             # theta [rad]

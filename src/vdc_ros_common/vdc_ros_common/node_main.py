@@ -9,7 +9,9 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+EXIT_RUNTIME_FAULT = 1
 EXIT_BAD_PARAMETER = 2
+EXIT_IO_ERROR = 3
 
 
 def flush_publishers(node: Node, timeout_s: float = 5.0) -> None:
@@ -28,23 +30,29 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """Create the node with ``factory`` and spin it until shutdown.
 
     A ``ValueError`` raised while the node is built (a bad parameter) is printed as one
-    line naming the parameter and gives exit code 2. Ctrl-C or an external shutdown ends
-    the spin cleanly; the node's ``close()`` (if any) runs before the context shuts down.
-    A node may end its own run by calling ``rclpy.try_shutdown()``.
+    line naming the parameter and gives exit code 2; an ``OSError`` (a file it cannot
+    write) gives exit code 3. Ctrl-C, SIGTERM or an external shutdown ends the spin
+    cleanly; the node's ``close()`` (if any) runs before the context shuts down. A node
+    may end its own run by calling ``rclpy.try_shutdown()``, and report a fault in that run
+    by setting its ``exit_code`` attribute (exit code 1).
     """
     rclpy.init(args=args)
     node: Node | None = None
+    name = getattr(factory, '__name__', 'node')
     try:
-        node = factory()
+        try:
+            node = factory()
+        except ValueError as exc:
+            print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr, flush=True)
+            return EXIT_BAD_PARAMETER
+        except OSError as exc:
+            print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
+            return EXIT_IO_ERROR
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as exc:
-        name = node.get_name() if node is not None else getattr(factory, '__name__', 'node')
-        print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr, flush=True)
-        return EXIT_BAD_PARAMETER
     finally:
         if node is not None:
             close = getattr(node, 'close', None)
@@ -52,4 +60,4 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 close()
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return int(getattr(node, 'exit_code', 0) or 0)

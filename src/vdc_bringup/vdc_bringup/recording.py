@@ -1,0 +1,143 @@
+"""Per-topic bookkeeping of a recording: received versus expected counts, gaps, repeats.
+
+No ROS here. The recorder hands each serialized message to ``TopicStats.add``; for topics
+whose rate is known (``expected_rates``), the stamp of the message's header (the first
+field of every stamped message, and of rosgraph_msgs/Clock) gives the expected count over
+the recorded span::
+
+    expected = round((last_stamp - first_stamp) * rate) + 1
+
+so a message lost anywhere between the first and the last one shows as ``missing``, and a
+silent stretch longer than 1.5 periods counts as one ``gap``. Stamps that do not advance
+count as ``repeated`` (duplicates or reordering).
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+NS_PER_S = 1_000_000_000
+CDR_HEADER = 4  # encapsulation kind (2 bytes) + options (2 bytes)
+
+
+class RecordingError(ValueError):
+    """A recorder setting is invalid."""
+
+
+def parse_rates(entries: Iterable[str]) -> dict[str, float]:
+    """``['encoder=1000', ...]`` -> ``{'encoder': 1000.0}`` [Hz].
+
+    Raises:
+        RecordingError: for an entry that is not ``topic=rate`` with rate > 0.
+    """
+    rates: dict[str, float] = {}
+    for entry in entries:
+        topic, sep, rate = str(entry).partition('=')
+        try:
+            value = float(rate)
+        except ValueError:
+            value = float('nan')
+        if not sep or not topic.strip() or not value > 0.0:
+            raise RecordingError(f'expected_rates entry {entry!r}: expected topic=rate with '
+                                 'rate > 0 [Hz]')
+        rates[topic.strip().strip('/')] = value
+    return rates
+
+
+def rate_for(topic: str, rates: Mapping[str, float]) -> float | None:
+    """The rate of ``topic`` [Hz], matched on its full name or its last name component."""
+    name = topic.strip('/')
+    if name in rates:
+        return rates[name]
+    return rates.get(name.rsplit('/', 1)[-1])
+
+
+def cdr_stamp(data: bytes | memoryview) -> int:
+    """The builtin_interfaces/Time at the start of a CDR message [ns].
+
+    Raises:
+        ValueError: if the buffer is too short to hold one.
+    """
+    if len(data) < CDR_HEADER + 8:
+        raise ValueError('message too short for a stamp')
+    little = data[1] == 1
+    sec, nanosec = struct.unpack_from('<iI' if little else '>iI', data, CDR_HEADER)
+    return sec * NS_PER_S + nanosec
+
+
+@dataclass
+class TopicStats:
+    """Counts of one recorded topic.
+
+    Attributes:
+        rate: expected rate [Hz], or None if unknown.
+        received: messages received.
+        written: messages written to the bag.
+        first, last: lowest and highest stamp seen [ns].
+        gaps: silent stretches longer than 1.5 periods [-].
+        repeated: messages whose stamp did not advance [-].
+    """
+
+    rate: float | None = None
+    received: int = 0
+    written: int = 0
+    first: int | None = None
+    last: int | None = None
+    gaps: int = 0
+    repeated: int = 0
+    _previous: int | None = field(default=None, repr=False)
+
+    def add(self, data: bytes | memoryview) -> None:
+        """Account one received message (its stamp only matters if the rate is known)."""
+        self.received += 1
+        if self.rate is None:
+            return
+        try:
+            stamp = cdr_stamp(data)
+        except ValueError:
+            return
+        previous = self._previous
+        if previous is not None:
+            if stamp <= previous:
+                self.repeated += 1
+            elif stamp - previous > 1.5 * NS_PER_S / self.rate:
+                self.gaps += 1
+        self._previous = max(stamp, previous) if previous is not None else stamp
+        self.first = stamp if self.first is None else min(self.first, stamp)
+        self.last = stamp if self.last is None else max(self.last, stamp)
+
+    @property
+    def expected(self) -> int | None:
+        """Messages the rate implies over [first, last] stamp, or None without a rate."""
+        if self.rate is None or self.first is None or self.last is None:
+            return None
+        return int(round((self.last - self.first) * self.rate / NS_PER_S)) + 1
+
+    @property
+    def missing(self) -> int | None:
+        """Expected minus (received - repeated), or None without a rate."""
+        expected = self.expected
+        return None if expected is None else expected - (self.received - self.repeated)
+
+
+def format_report(stats: Mapping[str, TopicStats]) -> str:
+    """A markdown table of every topic's counts."""
+    lines = ['| topic | rate [Hz] | received | written | expected | missing | gaps | repeated |',
+             '|---|---|---|---|---|---|---|---|']
+    for topic, s in sorted(stats.items()):
+        def cell(value: object) -> str:
+            return '-' if value is None else str(value)
+        lines.append(f'| {topic} | {cell(s.rate and f"{s.rate:g}")} | {s.received} | '
+                     f'{s.written} | {cell(s.expected)} | {cell(s.missing)} | '
+                     f'{s.gaps if s.rate else "-"} | {s.repeated if s.rate else "-"} |')
+    return '\n'.join(lines)
+
+
+def report_mapping(stats: Mapping[str, TopicStats]) -> dict[str, dict[str, object]]:
+    """The counts as plain data (for YAML)."""
+    return {topic: {'rate_hz': s.rate, 'received': s.received, 'written': s.written,
+                    'expected': s.expected, 'missing': s.missing, 'gaps': s.gaps,
+                    'repeated': s.repeated}
+            for topic, s in sorted(stats.items())}

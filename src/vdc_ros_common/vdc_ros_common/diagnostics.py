@@ -1,0 +1,55 @@
+"""Fault and health reports on ``/diagnostics`` (diagnostic_msgs/DiagnosticArray).
+
+Every node of the suite reports through the standard diagnostics topic, so that
+``rqt_robot_monitor``, a diagnostics aggregator and the recorder all see the same events:
+once when a fault condition starts or ends (an *event*), and once a second with its
+counters (a *summary*). Values are strings, as the message defines them; each key carries
+its unit in brackets.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+TOPIC = '/diagnostics'
+OK = DiagnosticStatus.OK
+WARN = DiagnosticStatus.WARN
+ERROR = DiagnosticStatus.ERROR
+QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                 reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _text(value: object) -> str:
+    if isinstance(value, float):
+        return f'{value:.6g}'
+    return str(value)
+
+
+class Diagnostics:
+    """Publishes one node's DiagnosticStatus on ``/diagnostics``."""
+
+    def __init__(self, node: Node, hardware_id: str = '') -> None:
+        self.node = node
+        self.name = node.get_fully_qualified_name()
+        self.hardware_id = hardware_id
+        self.publisher = node.create_publisher(DiagnosticArray, TOPIC, QOS)
+
+    def publish(self, level: bytes, message: str, values: Mapping[str, object]) -> None:
+        """Publish one status now (stamped with the node's clock).
+
+        Args:
+            level: OK, WARN or ERROR (DiagnosticStatus levels, one byte).
+            message: one line saying what happened.
+            values: key [unit] -> value.
+        """
+        status = DiagnosticStatus(level=level, name=self.name, message=message,
+                                  hardware_id=self.hardware_id,
+                                  values=[KeyValue(key=k, value=_text(v))
+                                          for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.node.get_clock().now().to_msg()
+        self.publisher.publish(array)
