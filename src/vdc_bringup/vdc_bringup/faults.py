@@ -167,7 +167,8 @@ class Probe:
     def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 30.0) -> None:
         """Wait until ``topic`` has ``count`` subscribers other than the probe."""
         deadline = time.monotonic() + timeout
-        while self.pub[topic].get_subscription_count() < count:
+        own = 1 if topic in self.rx else 0
+        while self.pub[topic].get_subscription_count() < count + own:
             if time.monotonic() > deadline:
                 raise graph.GraphError(f'no subscriber on {topic} after {timeout:g} s')
             time.sleep(0.05)
@@ -281,8 +282,14 @@ def fatal_line(output: str) -> str:
 SENSOR = {'angle': 0.20943951, 'p_s': 100e5, 'p_a': 45e5, 'p_b': 35e5}
 
 
+#: Period of the probe's sensor stream to a controller [s]. A real-time controller keeps only
+#: the newest message per topic (LATEST_QOS); at 250 Hz it sees every message, so each
+#: injected NaN is seen and the counts can be checked exactly.
+RIG_PERIOD = 0.004
+
+
 class RigStream:
-    """The probe as plant and trajectory: encoder, pressures and reference at 1 kHz."""
+    """The probe as plant and trajectory: encoder, pressures and reference every 4 ms."""
 
     def __init__(self, probe: Probe) -> None:
         self.probe = probe
@@ -293,7 +300,7 @@ class RigStream:
         self.bad: dict[str, int] = {}  # topic -> remaining NaN/inf messages
         self.bad_value = math.nan
         self.last_sent: dict[str, float] = {}
-        self.stream = Stream(self.send)
+        self.stream = Stream(self.send, RIG_PERIOD)
 
     def inject(self, topic: str, count: int, value: float = math.nan) -> float:
         """Send ``count`` messages of ``topic`` with ``value``; the time of the first [s]."""
@@ -374,7 +381,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
             'encoder stream returns after 0.3 s', 'controller',
             'law resumes; filters restarted, integral kept', reaction,
             '0.3 s of control (0 V)', hit is not None and jump < 0.01,
-            f'command jump at resume {jump:.4f} V (before {u_before:.4f} V)'))
+            f'command jump at resume {jump:.2e} V (before {u_before:.4f} V)'))
         time.sleep(0.5)
 
         # 3: the pressures stop.
@@ -394,7 +401,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
 
         # 4-6: NaN / inf bursts.
         for topic, value, count, label in (('encoder', math.nan, 50, 'NaN burst on encoder'),
-                                           ('pressures', math.inf, 10,
+                                           ('pressures', math.inf, 4,
                                             'inf burst on pressures'),
                                            ('reference', math.nan, 50,
                                             'NaN burst on reference')):
@@ -411,11 +418,12 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
             if topic == 'encoder':
                 ok = rejected == count and finite and len(held) >= count
                 what = f'{count} rejected, each period 0 V (NONFINITE_INPUT)'
-                lost = f'{len(held)} periods at 0 V'
+                lost = (f'{len(held)} periods at 0 V: {count} NaN samples, then stale '
+                        'after 20 ms of them')
             else:
                 ok = rejected == count and finite
                 what = f'{count} rejected; law runs on the last valid {topic}'
-                lost = 'none (a 10 ms burst is under the stale timeout)' if topic == \
+                lost = 'none (a 16 ms burst is under the stale timeout)' if topic == \
                     'pressures' else 'none'
                 reaction = None
             rows.append(FaultResult(label, 'controller', what, reaction, lost, ok,
@@ -651,16 +659,17 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
             f'exit {code}, complete {complete}, {counts.get("/encoder", 0)} encoder msgs'))
     # SIGKILL at a random moment, then recover.
     rng = random.Random(os.getpid())
-    delay = rng.uniform(2.0, 5.0)
-    g, bag = _lockstep(tmp, 'sigkill', 30.0)
+    delay = rng.uniform(1.0, 4.0)
     probe = Probe()
+    g, bag = _lockstep(tmp, 'sigkill', 30.0)
     try:
-        _wait_file(bag, 30.0)
+        if probe.rx['encoder'].first(0.0, lambda m: True, 60.0) is None:
+            raise graph.GraphError('lock-step graph did not start:\n' + g.tail('plant'))
         time.sleep(delay)
         g.processes['recorder'].send_signal(signal.SIGKILL)
         t_kill = time.monotonic()
         g.processes['recorder'].wait(timeout=5.0)
-        seen = [m for t, m in probe.rx['encoder'].since(0.0) if t <= t_kill]
+        seen = [bagio.stamp_ns(m) for t, m in probe.rx['encoder'].since(0.0) if t <= t_kill]
     finally:
         g.stop()
         probe.close()
@@ -671,15 +680,16 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
     readable = bagio.has_metadata(bag) and bagio.topic_counts(bag).get('/encoder') == recovered
     last_stamp = max((bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'encoder')),
                      default=0)
-    published = max((bagio.stamp_ns(m) for m in seen), default=0)
-    lost_s = (published - last_stamp) / 1e9
+    published = max(seen, default=0)
+    lost_s = max(0.0, (published - last_stamp) / 1e9)
     rows.append(FaultResult(
-        f'SIGKILL to the recorder at {delay:.1f} s', 'recorder',
+        f'SIGKILL to the recorder {delay:.1f} s into a run (random)', 'recorder',
         'python -m vdc_bringup.recover rebuilt metadata.yaml and the MCAP summary', elapsed,
-        f'last {lost_s:.2f} s of simulated time ({max(0, len(seen) - recovered)} encoder '
-        'msgs) unflushed', readable and recovered > 0 and lost_s <= 1.0 + SLACK,
-        f'recovered {result.total} msgs; the probe saw {len(seen)} encoder msgs before the '
-        f'kill, {recovered} recovered (flush_period 0.5 s, simulated time runs at ~0.3x)'))
+        f'last {lost_s:.3f} s of simulated time ({int(round(lost_s * 1e3))} ticks) unflushed',
+        readable and recovered > 0 and lost_s <= 0.5 + 0.1,
+        f'recovered {result.total} msgs, {recovered} on /encoder up to t = '
+        f'{last_stamp / 1e9:.3f} s; published before the kill up to t = {published / 1e9:.3f} '
+        's (flush_period 0.5 s wall, simulated time runs at ~0.3x)'))
     # A bag that cannot be created.
     blocker = tmp / 'not_a_dir'
     blocker.write_text('x')
@@ -691,21 +701,23 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
     # Disk full mid-run: RLIMIT_FSIZE makes writes past 3 MB fail with EFBIG.
     g, bag = _lockstep(tmp, 'full', 8.0, recorder_rlimit=3_000_000)
     try:
-        t0 = time.monotonic()
         code = g.wait('recorder', timeout=120.0)
-        elapsed = time.monotonic() - t0
+        exited = time.time()
         plant_code = g.wait('plant', timeout=180.0)
         log = g.logs['recorder'].read_text(errors='replace')
     finally:
         g.stop()
+    error_time = next((float(line.split('] [', 1)[1].split(']', 1)[0])
+                       for line in log.splitlines() if line.startswith('[ERROR] [')), None)
+    elapsed = None if error_time is None else exited - error_time
     rec = recover.recover(bag)
     rows.append(FaultResult(
         'disk full mid-run (3 MB file-size limit)', 'recorder',
         f'error naming the cause and the recover command, exit {code}; graph ran to the end',
-        None, f'messages after the limit; {rec.total} before it recovered',
+        elapsed, f'messages after the limit; {rec.total} before it recovered',
         code == 1 and 'File too large' in log and 'vdc_bringup.recover' in log
         and plant_code == 0 and rec.total > 0,
-        f'recorder exited {elapsed:.1f} s into the wait; plant exit {plant_code}'))
+        f'write error logged -> recorder exited {ms(elapsed)}; plant exit {plant_code}'))
     # A gap in a stream with a known rate.
     probe = Probe()
     g = graph.Graph()

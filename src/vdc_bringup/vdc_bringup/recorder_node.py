@@ -105,6 +105,9 @@ class RecorderNode(Node):
         if self.path.exists():
             raise ParameterError(f'output = {output!r}: already exists')
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        parent = next((p for p in self.path.parents if p.exists()), None)
+        if parent is not None and not parent.is_dir():
+            raise OSError(f'cannot create bag {output!r}: {str(parent)!r} is not a directory')
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
