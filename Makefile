@@ -9,7 +9,7 @@ RUN := PYTHONPATH=$(SRC) $(PY)
 DURATION ?= 120
 OUT ?= results/offline
 
-.PHONY: setup ros demo offline analyze zn test test-core lint bench clean
+.PHONY: setup ros demo offline analyze zn test test-core lint bench faults clean
 
 $(VENV)/.stamp: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -46,6 +46,10 @@ zn: setup
 ## All tests, lint included, the node graph over real DDS among them.
 test: ros
 	tools/rosenv $(PY) -m pytest
+
+## Inject every fault into the real nodes; print the table and rewrite it in README.md.
+faults: ros
+	tools/rosenv $(PY) -m vdc_bringup.faults --readme README.md
 
 ## The tests that need no ROS (core modules).
 test-core: setup

@@ -53,6 +53,9 @@ def test_replay_publishes_every_message_once_in_order_with_scaled_timing(recorde
         g.stop()
     original = bagio.raw_messages(recorded)
     replayed = bagio.raw_messages(out)
+    # /diagnostics of the replayed bag mixes the replayed reports with the new recorder's own.
+    assert len(original.pop('/diagnostics')) > 0
+    replayed.pop('/diagnostics')
     assert original.keys() == replayed.keys()
     for topic in original:
         assert replayed[topic] == original[topic], topic  # each once, in order, unchanged
@@ -145,8 +148,8 @@ def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
         g.stop()
     counts = bagio.topic_counts(out)
     # Only the selected topic, plus the /clock the replay synthesises from the bag time
-    # because /clock itself was filtered out.
-    assert set(counts) == {'/encoder', '/clock'}
+    # because /clock itself was filtered out (and the recorder's own /diagnostics).
+    assert set(counts) == {'/encoder', '/clock', '/diagnostics'}
     stamps = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'encoder')]
     first_pass = stamps[:1000]
     assert min(stamps) >= 2_000_000_000 - 20_000_000  # nothing before the offset

@@ -5,8 +5,10 @@ probe node in this process plays the missing parts of the rig (a 1 kHz sensor st
 controller, a command stream for the plant), injects the fault and timestamps what comes
 back on the monotonic clock. The groups:
 
-* ``controller``: stale encoder / pressures, resume, NaN and infinite inputs, out-of-range
-  angle and pressure, run-time parameter changes (one controller process, real time).
+* ``controller``: stale encoder / pressures, resume, a NaN burst, out-of-range angle and
+  pressure, run-time parameter changes (one controller process, real time).
+* ``controller_lockstep``: NaN and infinite encoder, pressure and reference bursts, where
+  every message is delivered and the counts are exact (the probe drives the clock).
 * ``plant``: NaN, infinite and out-of-range commands, commands that stop (real time).
 * ``graph``: the controller process SIGKILLed in a running real-time graph.
 * ``trajectory``: an invalid profile, a profile beyond the limits, a run-time change beyond
@@ -32,15 +34,14 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from vdc_bringup import bagio, graph, recover
+from vdc_bringup.probe_node import Probe, Stream
 
 STALE_TIMEOUT = 0.02  # [s] controller supervisor.stale_timeout and plant sim.command_timeout
 CHECK_PERIOD = 0.002  # [s] controller supervisor.check_period
@@ -71,162 +72,6 @@ class FaultResult:
     detail: str = ''
 
 
-# --------------------------------------------------------------------------- the probe
-@dataclass
-class Received:
-    """Messages the probe received, with their monotonic receive times [s]."""
-
-    items: list[tuple[float, Any]] = field(default_factory=list)
-    lock: threading.Lock = field(default_factory=threading.Lock)
-
-    def add(self, msg: Any) -> None:
-        """Store one message with its receive time."""
-        with self.lock:
-            self.items.append((time.monotonic(), msg))
-
-    def since(self, t0: float) -> list[tuple[float, Any]]:
-        """Messages received at or after ``t0``."""
-        with self.lock:
-            return [(t, m) for t, m in self.items if t >= t0]
-
-    def first(self, t0: float, match: Callable[[Any], bool], timeout: float = 3.0
-              ) -> tuple[float, Any] | None:
-        """Wait for the first message after ``t0`` that ``match`` accepts."""
-        deadline = time.monotonic() + timeout
-        while True:
-            for t, m in self.since(t0):
-                if match(m):
-                    return t, m
-            if time.monotonic() > deadline:
-                return None
-            time.sleep(0.005)
-
-
-class Probe:
-    """An rclpy node in this process, in its own context, spun by a background thread."""
-
-    def __init__(self, namespace: str = '') -> None:
-        import rclpy
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.executors import SingleThreadedExecutor
-
-        from vdc_interfaces.msg import (
-            ChamberPressures,
-            ControllerStatus,
-            Encoder,
-            Reference,
-            ValveCommand,
-        )
-        from vdc_ros_common import topics
-
-        self.rclpy = rclpy
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node('fault_probe', namespace=namespace or None,
-                                      context=self.context)
-        self.msgs = {'Encoder': Encoder, 'ChamberPressures': ChamberPressures,
-                     'Reference': Reference, 'ValveCommand': ValveCommand}
-        qos = topics.DATA_QOS
-        self.pub = {'encoder': self.node.create_publisher(Encoder, topics.ENCODER, qos),
-                    'pressures': self.node.create_publisher(ChamberPressures, topics.PRESSURES,
-                                                            qos),
-                    'reference': self.node.create_publisher(Reference, topics.REFERENCE, qos),
-                    'valve_command': self.node.create_publisher(ValveCommand,
-                                                                topics.VALVE_COMMAND, qos)}
-        self.rx = {name: Received() for name in ('valve_command', 'controller_status',
-                                                  'diagnostics', 'encoder', 'reference')}
-        for name, cls, topic in (('valve_command', ValveCommand, topics.VALVE_COMMAND),
-                                 ('controller_status', ControllerStatus,
-                                  topics.CONTROLLER_STATUS),
-                                 ('diagnostics', DiagnosticArray, '/diagnostics'),
-                                 ('encoder', Encoder, topics.ENCODER),
-                                 ('reference', Reference, topics.REFERENCE)):
-            self.node.create_subscription(cls, topic, self.rx[name].add, qos)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001 - the context shut down under the executor
-            pass
-
-    def stamp(self, msg: Any) -> Any:
-        """Stamp a message with the wall clock now."""
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        return msg
-
-    def publish(self, topic: str, **fields: Any) -> None:
-        """Publish one message of ``topic`` with the given fields, stamped now."""
-        cls = {'encoder': 'Encoder', 'pressures': 'ChamberPressures', 'reference': 'Reference',
-               'valve_command': 'ValveCommand'}[topic]
-        self.pub[topic].publish(self.stamp(self.msgs[cls](**fields)))
-
-    def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 30.0) -> None:
-        """Wait until ``topic`` has ``count`` subscribers other than the probe."""
-        deadline = time.monotonic() + timeout
-        own = 1 if topic in self.rx else 0
-        while self.pub[topic].get_subscription_count() < count + own:
-            if time.monotonic() > deadline:
-                raise graph.GraphError(f'no subscriber on {topic} after {timeout:g} s')
-            time.sleep(0.05)
-
-    def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 10.0
-                       ) -> list[Any]:
-        """Call ``<node>/set_parameters`` (like ``ros2 param set``); the results."""
-        from rcl_interfaces.srv import SetParameters
-        from rclpy.parameter import Parameter
-
-        client = self.node.create_client(SetParameters, f'{node}/set_parameters')
-        if not client.wait_for_service(timeout_sec=timeout):
-            raise graph.GraphError(f'{node}/set_parameters not available')
-        request = SetParameters.Request(parameters=[
-            Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
-        future = client.call_async(request)
-        deadline = time.monotonic() + timeout
-        while not future.done():
-            if time.monotonic() > deadline:
-                raise graph.GraphError(f'{node}/set_parameters did not answer')
-            time.sleep(0.01)
-        self.node.destroy_client(client)
-        return list(future.result().results)
-
-    def close(self) -> None:
-        """Shut the probe's context down."""
-        self.executor.shutdown(timeout_sec=1.0)
-        self.node.destroy_node()
-        self.rclpy.try_shutdown(context=self.context)
-        self.thread.join(timeout=2.0)
-
-
-class Stream:
-    """A 1 kHz publishing thread; ``send`` decides what goes out each period."""
-
-    def __init__(self, send: Callable[[int], None], period: float = 1e-3) -> None:
-        self.send = send
-        self.period = period
-        self.running = True
-        self.k = 0
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-
-    def _run(self) -> None:
-        start = time.monotonic()
-        while self.running:
-            self.send(self.k)
-            self.k += 1
-            delay = start + self.k * self.period - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-
-    def stop(self) -> None:
-        """Stop the thread."""
-        self.running = False
-        self.thread.join(timeout=2.0)
-
-
 def status_values(array: Any) -> dict[str, str]:
     """Key/value pairs of the first status of a DiagnosticArray."""
     return {kv.key: kv.value for kv in array.status[0].values} if array.status else {}
@@ -243,16 +88,6 @@ def diag_from(probe: Probe, t0: float, node: str, words: str, timeout: float = 3
 def ms(seconds: float | None) -> str:
     """Seconds as milliseconds text."""
     return '-' if seconds is None else f'{seconds * 1e3:.1f} ms'
-
-
-@contextmanager
-def processes(log_dir: Path) -> Iterator[graph.Graph]:
-    """A Graph whose processes are stopped (SIGINT, then SIGKILL) on exit."""
-    g = graph.Graph()
-    try:
-        yield g
-    finally:
-        g.stop(timeout=10.0)
 
 
 def start_refusal(node: str, overrides: dict[str, Any] | None, yaml_text: str | None,
@@ -282,9 +117,9 @@ def fatal_line(output: str) -> str:
 SENSOR = {'angle': 0.20943951, 'p_s': 100e5, 'p_a': 45e5, 'p_b': 35e5}
 
 
-#: Period of the probe's sensor stream to a controller [s]. A real-time controller keeps only
-#: the newest message per topic (LATEST_QOS); at 250 Hz it sees every message, so each
-#: injected NaN is seen and the counts can be checked exactly.
+#: Period of the probe's sensor stream to a real-time controller [s]: 250 Hz leaves the
+#: Python controller time to spare on a loaded 2-core machine; the stale timeout is still
+#: five periods.
 RIG_PERIOD = 0.004
 
 
@@ -341,7 +176,7 @@ def _statuses(probe: Probe, t0: float, t1: float) -> list[Any]:
 def controller_faults(tmp: Path) -> list[FaultResult]:
     """Faults on the inputs of a real controller process (real-time mode, law pid)."""
     rows: list[FaultResult] = []
-    probe = Probe()
+    probe = Probe(watch=('valve_command', 'controller_status', 'diagnostics'))
     g = graph.Graph()
     try:
         g.start('controller', graph.node_command(
@@ -356,7 +191,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
         status = probe.rx['controller_status']
 
         # 1, 2: the encoder stops; resume.
-        u_before = probe.rx['valve_command'].items[-1][1].voltage
+        u_before = probe.rx['valve_command'].last()[1].voltage
         rig.encoder_on = False
         t_last = rig.last_sent['encoder']
         hit = status.first(t_last, lambda m: bool(m.faults & 1) and m.law_held)
@@ -375,7 +210,10 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
         rig.encoder_on = True
         hit = status.first(t_on, lambda m: not m.law_held)
         reaction = None if hit is None else hit[0] - t_on
-        resumed = [m for _, m in probe.rx['valve_command'].since(hit[0])][:5] if hit else []
+        time.sleep(0.1)
+        # The command of the first resumed period arrives just before its status.
+        resumed = [m for _, m in probe.rx['valve_command'].since(hit[0] - 0.005)
+                   if m.voltage != 0.0][:5] if hit else []
         jump = max((abs(m.voltage - u_before) for m in resumed), default=math.inf)
         rows.append(FaultResult(
             'encoder stream returns after 0.3 s', 'controller',
@@ -399,37 +237,24 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
             f'last pressures -> 0 V status {ms(reaction)}'))
         time.sleep(0.5)
 
-        # 4-6: NaN / inf bursts.
-        for topic, value, count, label in (('encoder', math.nan, 50, 'NaN burst on encoder'),
-                                           ('pressures', math.inf, 4,
-                                            'inf burst on pressures'),
-                                           ('reference', math.nan, 50,
-                                            'NaN burst on reference')):
-            before = status.items[-1][1].rejected_inputs
-            t0 = rig.inject(topic, count, value)
-            time.sleep(0.3)
-            after = [m for _, m in status.since(t0)]
-            rejected = (after[-1].rejected_inputs - before) if after else 0
-            commands = [m.voltage for _, m in probe.rx['valve_command'].since(t0)]
-            finite = all(math.isfinite(v) for v in commands)
-            held = [m for m in after if m.law_held]
-            first_held = status.first(t0, lambda m: m.law_held and bool(m.faults & 4), 0.1)
-            reaction = None if first_held is None else first_held[0] - t0
-            if topic == 'encoder':
-                ok = rejected == count and finite and len(held) >= count
-                what = f'{count} rejected, each period 0 V (NONFINITE_INPUT)'
-                lost = (f'{len(held)} periods at 0 V: {count} NaN samples, then stale '
-                        'after 20 ms of them')
-            else:
-                ok = rejected == count and finite
-                what = f'{count} rejected; law runs on the last valid {topic}'
-                lost = 'none (a 16 ms burst is under the stale timeout)' if topic == \
-                    'pressures' else 'none'
-                reaction = None
-            rows.append(FaultResult(label, 'controller', what, reaction, lost, ok,
-                                    f'rejected {rejected}/{count}, {len(commands)} commands '
-                                    f'all finite: {finite}'))
-            time.sleep(0.3)
+        # 4: a NaN burst on the encoder in real time (the queue keeps the newest only).
+        before = status.last()[1].rejected_inputs
+        t0 = rig.inject('encoder', 50, math.nan)
+        time.sleep(0.3)
+        after = [m for _, m in status.since(t0)]
+        rejected = after[-1].rejected_inputs - before if after else 0
+        commands = [m.voltage for _, m in probe.rx['valve_command'].since(t0)]
+        finite = all(math.isfinite(v) for v in commands)
+        hit = status.first(t0, lambda m: m.law_held and bool(m.faults & 4), 0.1)
+        reaction = None if hit is None else hit[0] - t0
+        rows.append(FaultResult(
+            'NaN burst on encoder (real time, 50 samples)', 'controller',
+            'each NaN sample seen: rejected, counted, 0 V; stale after 20 ms', reaction,
+            f'{sum(m.law_held for m in after)} periods at 0 V',
+            hit is not None and 0 < rejected <= 50 and finite,
+            f'{rejected} of 50 seen and rejected (real-time queue depth 1), '
+            f'{len(commands)} commands all finite: {finite}'))
+        time.sleep(0.3)
 
         # 7, 8: out-of-range angle and pressure.
         for label, setup, bit, restore in (
@@ -476,11 +301,72 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
     return rows
 
 
+def controller_lockstep_faults(tmp: Path) -> list[FaultResult]:
+    """NaN and infinite inputs to a lock-step controller: every message is delivered."""
+    rows: list[FaultResult] = []
+    probe = Probe(watch=('valve_command', 'controller_status'), clock=True)
+    g = graph.Graph()
+    period_ns = 1_000_000
+    try:
+        g.start('controller', graph.node_command('controller', {'law': 'pid'},
+                                                 use_sim_time=True), tmp / 'logs_lockstep')
+        for topic in ('encoder', 'pressures', 'reference'):
+            probe.wait_for_subscribers(topic)
+        deadline = time.monotonic() + 30.0
+        while probe.clock_pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        good = (SENSOR['p_s'], SENSOR['p_a'], SENSOR['p_b'])
+        angle, ref = SENSOR['angle'], SENSOR['angle'] + 0.01745
+        k = 0
+        for _ in range(100):
+            probe.lockstep_tick(k, period_ns, angle, good, ref)
+            k += 1
+        for label, count, bad in (
+                ('NaN burst on encoder (lock-step, 50 ticks)', 50,
+                 lambda: (math.nan, good, ref)),
+                ('inf burst on pressures (lock-step, 10 ticks)', 10,
+                 lambda: (angle, (SENSOR['p_s'], math.inf, SENSOR['p_b']), ref)),
+                ('NaN burst on reference (lock-step, 50 ticks)', 50,
+                 lambda: (angle, good, math.nan))):
+            before = probe.rx['controller_status'].last()[1].rejected_inputs
+            first_tick = k
+            times, commands = [], []
+            for _ in range(count):
+                a, pr, r = bad()
+                t0 = time.monotonic()
+                commands.append(probe.lockstep_tick(k, period_ns, a, pr, r).voltage)
+                times.append(time.monotonic() - t0)
+                k += 1
+            for _ in range(50):
+                commands.append(probe.lockstep_tick(k, period_ns, angle, good, ref).voltage)
+                k += 1
+            time.sleep(0.2)
+            statuses = {m.tick: m for _, m in probe.rx['controller_status'].since(0.0)}
+            burst = [statuses.get(t) for t in range(first_tick, first_tick + count)]
+            held = all(m is not None and m.law_held and m.faults & 4 and m.command == 0.0
+                       for m in burst)
+            resumed = all(not statuses[t].law_held for t in range(first_tick + count, k))
+            rejected = statuses[k - 1].rejected_inputs - before
+            finite = all(math.isfinite(v) for v in commands)
+            rows.append(FaultResult(
+                label, 'controller', 'each rejected and counted; its tick answered with 0 V',
+                sorted(times)[len(times) // 2], f'{count} ticks of control (0 V)',
+                held and resumed and rejected == count and finite,
+                f'rejected {rejected}/{count}; burst ticks held at 0 V: {held}; law resumed '
+                f'after: {resumed}; median tick round trip {ms(sorted(times)[len(times) // 2])}'
+                ))
+    finally:
+        g.stop()
+        probe.close()
+    return rows
+
+
 # ----------------------------------------------------------------------------- plant
 def plant_faults(tmp: Path) -> list[FaultResult]:
     """Faults on the command input of a real plant process (real-time mode)."""
     rows: list[FaultResult] = []
-    probe = Probe()
+    probe = Probe(watch=('diagnostics', 'encoder'))
     g = graph.Graph()
     state = {'voltage': 1.0, 'on': True, 'last': 0.0}
 
@@ -538,7 +424,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
 # ----------------------------------------------------------------------------- graph
 def killed_controller(tmp: Path) -> list[FaultResult]:
     """SIGKILL the controller of a running real-time graph; the plant's dead-man acts."""
-    probe = Probe()
+    probe = Probe(watch=('valve_command', 'diagnostics'))
     g = graph.start_realtime('vdc_bsi', 0.0, tmp / 'logs_killed', None)
     try:
         if probe.rx['valve_command'].first(time.monotonic(), lambda m: True, 30.0) is None:
@@ -547,7 +433,7 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
         g.processes['controller'].send_signal(signal.SIGKILL)
         t_kill = time.monotonic()
         g.processes['controller'].wait(timeout=5.0)
-        last = probe.rx['valve_command'].items[-1][0]
+        last = probe.rx['valve_command'].last()[0]
         hit = diag_from(probe, last, 'hydraulic_plant_sim', 'dead-man')
         age = float(status_values(hit[1]).get('command age [s]', 'nan')) if hit else None
         return [FaultResult(
@@ -575,7 +461,7 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
         rows.append(FaultResult(label, 'trajectory_gen', f'refused at start-up, exit {code}',
                                 elapsed, 'nothing published', code == 2 and words in out
                                 and 'Traceback' not in out, fatal_line(out)))
-    probe = Probe()
+    probe = Probe(watch=('reference',))
     g = graph.Graph()
     try:
         g.start('trajectory', graph.node_command('trajectory', {'mode': 'realtime'}),
@@ -660,7 +546,7 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
     # SIGKILL at a random moment, then recover.
     rng = random.Random(os.getpid())
     delay = rng.uniform(1.0, 4.0)
-    probe = Probe()
+    probe = Probe(watch=('encoder',))
     g, bag = _lockstep(tmp, 'sigkill', 30.0)
     try:
         if probe.rx['encoder'].first(0.0, lambda m: True, 60.0) is None:
@@ -719,7 +605,7 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
         and plant_code == 0 and rec.total > 0,
         f'write error logged -> recorder exited {ms(elapsed)}; plant exit {plant_code}'))
     # A gap in a stream with a known rate.
-    probe = Probe()
+    probe = Probe(watch=())
     g = graph.Graph()
     gap_bag = tmp / 'gap'
     try:
@@ -731,9 +617,8 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
         for k in range(2000):
             if 1000 <= k < 1100:
                 continue  # 100 samples never sent
-            msg = probe.msgs['Encoder'](counts=k, angle=0.2)
-            msg.header.stamp = Time(sec=100 + k // 1000, nanosec=(k % 1000) * 1_000_000)
-            probe.pub['encoder'].publish(msg)
+            stamp = Time(sec=100 + k // 1000, nanosec=(k % 1000) * 1_000_000)
+            probe.publish('encoder', stamp, counts=k, angle=0.2)
             if k % 50 == 0:
                 time.sleep(0.005)
         time.sleep(1.0)
@@ -788,6 +673,7 @@ def parameter_faults(tmp: Path) -> list[FaultResult]:
 
 GROUPS: dict[str, Callable[[Path], list[FaultResult]]] = {
     'controller': controller_faults,
+    'controller_lockstep': controller_lockstep_faults,
     'plant': plant_faults,
     'graph': killed_controller,
     'trajectory': trajectory_faults,

@@ -50,7 +50,14 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
             return EXIT_IO_ERROR
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
+        try:
+            executor.spin()
+        except Exception:
+            # SIGTERM's handler shuts the context down; a wait set being built at that
+            # moment raises RCLError ('context is not valid') instead of
+            # ExternalShutdownException. After a shutdown that is the end of the spin.
+            if rclpy.ok():
+                raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
