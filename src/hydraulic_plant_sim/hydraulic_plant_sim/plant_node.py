@@ -125,6 +125,7 @@ class PlantSimNode(Node):
         self.done = False
         self.rejected = 0
         self.deadman_events = 0
+        self.max_tick_gap = 0.0
         self.deadman = True  # real time: 0 V until the first valid command
         self.applied = 0.0
 
@@ -187,7 +188,8 @@ class PlantSimNode(Node):
     def counters(self) -> dict[str, object]:
         """Diagnostic values of the valve fail-safes."""
         return {'applied voltage [V]': self.applied, 'rejected commands [-]': self.rejected,
-                'dead-man events [-]': self.deadman_events, 'ticks [-]': self.tick}
+                'dead-man events [-]': self.deadman_events, 'ticks [-]': self.tick,
+                'longest tick interval [s]': self.max_tick_gap}
 
     def on_command(self, msg: ValveCommand) -> None:
         """Lock-step: integrate when the awaited command arrives. Real-time: hold it.
@@ -243,6 +245,7 @@ class PlantSimNode(Node):
         now = time.monotonic()
         elapsed = self.period if self.last_tick_wall is None else now - self.last_tick_wall
         self.last_tick_wall = now
+        self.max_tick_gap = max(self.max_tick_gap, elapsed)
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
         age = now - self.command_wall
         fresh = age <= self.timeout

@@ -424,7 +424,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
 # ----------------------------------------------------------------------------- graph
 def killed_controller(tmp: Path) -> list[FaultResult]:
     """SIGKILL the controller of a running real-time graph; the plant's dead-man acts."""
-    probe = Probe(watch=('valve_command', 'diagnostics'))
+    probe = Probe(watch=('valve_command', 'diagnostics'), latest=('valve_command',))
     g = graph.start_realtime('vdc_bsi', 0.0, tmp / 'logs_killed', None)
     try:
         if probe.rx['valve_command'].first(time.monotonic(), lambda m: True, 30.0) is None:
@@ -482,6 +482,35 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
     finally:
         g.stop()
         probe.close()
+    # Past the scanned horizon: a chirp whose speed outgrows limits.velocity_max at ~3 s.
+    probe = Probe(watch=('reference', 'diagnostics'))
+    g = graph.Graph()
+    chirp = {'profile': 'chirp', 'mode': 'realtime', 'check_horizon': 1.0,
+             'chirp.amplitude': 0.1, 'chirp.f0': 0.1, 'chirp.f1': 3.0, 'chirp.sweep_time': 6.0}
+    try:
+        g.start('trajectory', graph.node_command('trajectory', chirp), tmp / 'logs_chirp')
+        start = probe.rx['reference'].first(0.0, lambda m: True, 20.0)
+        if start is None:
+            raise graph.GraphError('no reference:\n' + g.tail('trajectory'))
+        hit = probe.rx['reference'].first(0.0, lambda m: m.limited != 0, 15.0)
+        diag = None if hit is None else diag_from(probe, hit[0], 'trajectory_gen', 'clipped',
+                                                  3.0)
+        refs = [m for _, m in probe.rx['reference'].since(0.0)]
+    finally:
+        g.stop()
+        probe.close()
+    clipped = [m for m in refs if m.limited]
+    inside = all(abs(m.velocity) <= 1.0 and abs(m.acceleration) <= 10.0
+                 and -0.5236 <= m.angle <= 1.0472 for m in refs)
+    t_first = None if hit is None else hit[0] - start[0]
+    rows.append(FaultResult(
+        'chirp outgrows limits.velocity_max past the scanned horizon', 'trajectory_gen',
+        'clipped to the limits, LIMITED_* bits in each sample, /diagnostics WARN',
+        None if diag is None else diag[0] - hit[0], 'the reference beyond the limits (clipped)',
+        hit is not None and diag is not None and inside and len(clipped) > 0,
+        f'first clipped sample {t_first if t_first is None else round(t_first, 2)} s into the '
+        f'run; {len(clipped)} of {len(refs)} clipped, all inside the limits: {inside}; '
+        'reaction = first clipped sample -> WARN (1 s summary)'))
     return rows
 
 
@@ -515,6 +544,15 @@ def _lockstep(tmp: Path, name: str, duration: float, recorder_rlimit: int | None
     return g, bag
 
 
+def _wait_log(g: graph.Graph, name: str, words: str, timeout: float) -> None:
+    """Wait until the log of process ``name`` contains ``words``."""
+    deadline = time.monotonic() + timeout
+    while words not in g.logs[name].read_text(errors='replace'):
+        if time.monotonic() > deadline:
+            raise graph.GraphError(f'{name}: no {words!r} in {timeout:g} s:\n' + g.tail(name))
+        time.sleep(0.05)
+
+
 def _wait_file(path: Path, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while not path.exists() and time.monotonic() < deadline:
@@ -528,8 +566,8 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
     for sig in (signal.SIGINT, signal.SIGTERM):
         g, bag = _lockstep(tmp, f'sig{sig.value}', 30.0)
         try:
-            _wait_file(bag, 30.0)
-            time.sleep(4.0)
+            _wait_log(g, 'plant', 'starting lock-step run', 60.0)
+            time.sleep(2.0)
             t0 = time.monotonic()
             g.processes['recorder'].send_signal(sig)
             code = g.processes['recorder'].wait(timeout=20.0)

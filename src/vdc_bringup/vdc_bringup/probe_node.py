@@ -86,7 +86,15 @@ class Probe:
 
     def __init__(self, watch: Iterable[str] = ('valve_command', 'controller_status',
                                                'diagnostics'),
-                 clock: bool = False) -> None:
+                 clock: bool = False, latest: Iterable[str] = ()) -> None:
+        """Start the probe.
+
+        Args:
+            watch: topics to record.
+            clock: publish /clock (the lock-step driver).
+            latest: watched topics to receive with LATEST_QOS (newest only, no backlog: the
+                receive times stay current when the probe cannot keep up with 1 kHz).
+        """
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = rclpy.create_node('fault_probe', context=self.context)
@@ -95,10 +103,12 @@ class Probe:
                     for name, cls in PUBLISHED.items()}
         self.clock_pub = self.node.create_publisher(Clock, '/clock', qos) if clock else None
         self.rx: dict[str, Received] = {}
+        latest = set(latest)
         for name in watch:
             cls, topic = WATCHABLE[name]
             self.rx[name] = Received()
-            self.node.create_subscription(cls, topic, self.rx[name].add, qos)
+            self.node.create_subscription(cls, topic, self.rx[name].add,
+                                          topics.LATEST_QOS if name in latest else qos)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self._spin, daemon=True)
