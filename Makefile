@@ -4,7 +4,7 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-SRC := src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_bringup
+SRC := src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_bringup:src/vdc_hardware_bridge
 RUN := PYTHONPATH=$(SRC) $(PY)
 DURATION ?= 120
 OUT ?= results/offline

@@ -10,6 +10,7 @@
     <exec_depend>hydraulic_plant_sim</exec_depend>
     <exec_depend>vdc_controller</exec_depend>
     <exec_depend>trajectory_gen</exec_depend>
+    <exec_depend>vdc_hardware_bridge</exec_depend>
     <exec_depend>python3-matplotlib</exec_depend>
 
     <exec_depend>rclpy</exec_depend>

@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ValveCommand.msg"
   "msg/Reference.msg"
   "msg/ControllerStatus.msg"
+  "msg/BridgeStatus.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -42,7 +42,12 @@ from hydraulic_plant_sim.simulator import HydraulicPlant
 from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import flush_publishers, run_node
-from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
+from vdc_ros_common.params import (
+    ParameterError,
+    declare_tree,
+    parse_required,
+    validate_changes,
+)
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 SIM_DEFAULTS = {
@@ -78,22 +83,6 @@ def command_timeout(value: object) -> float:
     if not 0.0 < timeout <= 1.0:
         raise ParameterError(f'sim.command_timeout = {timeout}: must lie in (0, 1] s')
     return timeout
-
-
-def parse_required(entries: list[str]) -> dict[str, int]:
-    """``['encoder=2', ...]`` -> ``{'encoder': 2}``.
-
-    Raises:
-        ParameterError: for an entry that is not ``topic=count`` with count >= 0.
-    """
-    required: dict[str, int] = {}
-    for entry in entries:
-        topic, sep, count = str(entry).partition('=')
-        if not sep or not topic or not count.strip().isdigit():
-            raise ParameterError(
-                f'sim.required_subscribers entry {entry!r}: expected topic=count')
-        required[topic.strip()] = int(count)
-    return required
 
 
 class PlantSimNode(Node):

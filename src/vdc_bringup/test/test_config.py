@@ -32,7 +32,8 @@ def test_missing_section_and_bad_file(tmp_path):
         config.controller_parameters(tmp_path / 'missing.yaml')
 
 
-@pytest.mark.parametrize('name', ['plant.yaml', 'controller.yaml', 'trajectory.yaml'])
+@pytest.mark.parametrize('name', ['plant.yaml', 'controller.yaml', 'trajectory.yaml',
+                                  'bridge.yaml'])
 def test_every_value_names_its_source(name):
     text = (config.CONFIG_DIR / name).read_text()
     values = [ln for ln in text.splitlines()

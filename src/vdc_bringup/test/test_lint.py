@@ -14,7 +14,8 @@ def test_ruff_is_clean():
 
 
 def test_core_modules_never_import_ros():
-    core = ['hydraulic_plant_sim', 'vdc_controller', 'trajectory_gen', 'vdc_bringup']
+    core = ['hydraulic_plant_sim', 'vdc_controller', 'trajectory_gen', 'vdc_bringup',
+            'vdc_hardware_bridge']
     offenders = []
     for package in core:
         for path in (ROOT / 'src' / package / package).glob('*.py'):

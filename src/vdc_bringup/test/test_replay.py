@@ -151,7 +151,10 @@ def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
     # because /clock itself was filtered out (and the recorder's own /diagnostics).
     assert set(counts) == {'/encoder', '/clock', '/diagnostics'}
     stamps = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'encoder')]
-    first_pass = stamps[:1000]
     assert min(stamps) >= 2_000_000_000 - 20_000_000  # nothing before the offset
-    assert len(stamps) > 1000  # more than one pass: it looped
-    assert stamps[1000:2000] == first_pass[: len(stamps[1000:2000])]
+    # A pass ends where the stamps jump back. (It holds 1000 or 1001 messages: the offset
+    # applies to the bag's log time, which lags a stamp by 0 or 1 tick.)
+    n = next((i for i in range(1, len(stamps)) if stamps[i] < stamps[i - 1]), None)
+    assert n is not None and 990 <= n <= 1010, n  # more than one pass: it looped
+    first_pass = stamps[:n]
+    assert stamps[n:2 * n] == first_pass[: len(stamps[n:2 * n])]

@@ -24,6 +24,8 @@ NODES = {
     'controller': ('vdc_controller', 'vdc_controller', 'controller.yaml'),
     'recorder': ('vdc_bringup', 'recorder', None),
     'replay': ('vdc_bringup', 'replay', None),
+    'bridge': ('vdc_hardware_bridge', 'hardware_bridge', 'bridge.yaml'),
+    'emulator': ('vdc_hardware_bridge', 'rig_emulator', None),
 }
 
 

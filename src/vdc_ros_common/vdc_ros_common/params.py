@@ -121,3 +121,19 @@ def validate_changes(node: Node, values: dict[str, Any],
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
+
+
+def parse_required(entries: list[str]) -> dict[str, int]:
+    """``['encoder=2', ...]`` -> ``{'encoder': 2}``.
+
+    Raises:
+        ParameterError: for an entry that is not ``topic=count`` with count >= 0.
+    """
+    required: dict[str, int] = {}
+    for entry in entries:
+        topic, sep, count = str(entry).partition('=')
+        if not sep or not topic or not count.strip().isdigit():
+            raise ParameterError(
+                f'required_subscribers entry {entry!r}: expected topic=count')
+        required[topic.strip()] = int(count)
+    return required

@@ -1,0 +1,25 @@
+# Hardware bridge to the rig's real-time I/O target: vdc_hardware_bridge. SI units. Every value names its source.
+hardware_bridge:
+  ros__parameters:
+    mode: realtime                  # realtime (wall clock) | lockstep (follow a lock-step target); issue 5
+    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
+    target_host: 127.0.0.1          # estimate: the emulator on this machine; the rig's I/O board address on a real setup
+    target_port: 47002              # estimate: free UDP port, documented in the protocol (README)
+    local_port: 47001               # estimate: free UDP port, documented in the protocol (README)
+    late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
+    autostart: true                 # issue 5: configure + activate at start-up; false under a lifecycle manager
+    calibration:
+      counts_per_rev: 4096          # [-] thesis 4.1: 12-bit encoder
+      zero_offset: 0                # [-] estimate: the emulator zeroes at theta = 0; set from the rig's homing
+      supply_scale: 381.4755        # [Pa/count] datasheet Trafag NAH 8253: 250 bar over 0-10 V, 16-bit ADC (25e6 / 65535)
+      a_scale: 381.4755             # [Pa/count] datasheet Trafag NAH 8253, as supply_scale
+      b_scale: 381.4755             # [Pa/count] datasheet Trafag NAH 8253, as supply_scale
+      supply_offset: 0.0            # [Pa] datasheet Trafag NAH 8253: 0 V at 0 bar gauge
+      a_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
+      b_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
+    safety:
+      command_timeout: 0.02         # [s] issue 5: 0 V within 20 ms of the last valid command
+      voltage_limit: 10.0           # [V] datasheet 4WRPEH: +-10 V input
+      supply_pressure_max: 2.2e+7   # [Pa] estimate: 10 bar above the 210 bar relief (plant.yaml)
+      angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
+      angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max

@@ -1,0 +1,464 @@
+"""ROS 2 lifecycle node: the hardware bridge between the node graph and a real-time I/O target.
+
+It takes the simulator node's place: it publishes ``encoder`` (Encoder) and ``pressures``
+(ChamberPressures) and subscribes ``valve_command`` (ValveCommand), with the same types and
+QoS, so swapping ``plant_sim`` for ``hardware_bridge`` changes nothing else. Towards the
+target it speaks the UDP protocol of ``vdc_hardware_bridge.protocol``; calibration
+(``calibration.*``) turns raw counts into SI units, and ``safety.*`` sets the fail-safes
+of ``vdc_hardware_bridge.safety``.
+
+Lifecycle (like a ros2_control hardware component):
+
+* configure: validate, open the UDP socket, start publishing samples;
+* activate: enable the valve output;
+* deactivate: 0 V to the target, output disabled (samples keep flowing);
+* cleanup / shutdown: 0 V to the target, socket closed.
+
+``autostart`` (default true) configures and activates at start-up, as ``ros2 run`` users
+expect; a lifecycle manager sets it false and drives the transitions.
+
+Fail-safes: the dead-man sends 0 V when no valid command is ``safety.command_timeout``
+old (checked every 2 ms); invalid commands are rejected and counted; an over-pressure or
+an angle outside the soft limits latches a fault (0 V) until ``~/clear_fault``
+(std_srvs/Trigger) succeeds; malformed, duplicated, reordered and late datagrams are
+dropped and counted; a new target session (a restart) is reported and followed without
+restarting the node. ``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
+
+Modes: ``realtime`` stamps samples with the node clock and forwards each command at once;
+``lockstep`` follows a lock-step target: sample k becomes ``/clock`` = k T and samples
+stamped k T once ``required_subscribers`` are in the graph, and the command stamped k T is
+sent as the answer to sample k (again if the target re-sends the sample).
+
+Run: ``ros2 run vdc_hardware_bridge hardware_bridge --ros-args --params-file
+config/bridge.yaml``
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import socket
+import threading
+import time
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_srvs.srv import Trigger
+
+from vdc_hardware_bridge.calibration import Calibration
+from vdc_hardware_bridge.protocol import (
+    FLAG_LOCKSTEP,
+    FLAG_RETRANSMIT,
+    NO_ECHO,
+    TARGET_DEADMAN,
+    ProtocolError,
+    Sample,
+    SequenceFilter,
+    decode,
+    encode_command,
+)
+from vdc_hardware_bridge.safety import SafetyLimits, ValveGuard
+from vdc_interfaces.msg import BridgeStatus, ChamberPressures, Encoder, ValveCommand
+from vdc_ros_common import diagnostics, topics
+from vdc_ros_common.node_main import run_node
+from vdc_ros_common.params import ParameterError, declare_tree, parse_required
+from vdc_ros_common.timeutil import period_ns, to_ns, to_time
+
+DEFAULTS: dict[str, Any] = {
+    'mode': 'realtime',
+    'control_period': 0.001,
+    'target_host': '127.0.0.1',
+    'target_port': 47002,
+    'local_port': 47001,
+    'late_after': 0.005,
+    'autostart': True,
+    'required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1'],
+    **{f'calibration.{f.name}': getattr(Calibration(), f.name)
+       for f in dataclasses.fields(Calibration)},
+    **{f'safety.{f.name}': getattr(SafetyLimits(), f.name)
+       for f in dataclasses.fields(SafetyLimits)},
+}
+DESCRIPTIONS = {
+    'mode': 'realtime (wall clock) | lockstep (follow a lock-step target, publish /clock)',
+    'control_period': 'sample period T of the target [s]',
+    'target_host': 'address of the I/O target',
+    'target_port': 'UDP port the target receives commands on',
+    'local_port': 'UDP port the bridge receives samples on',
+    'late_after': 'a datagram slower than the fastest seen by this much is late [s]',
+    'autostart': 'configure and activate at start-up (false: a lifecycle manager does)',
+    'required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0',
+    'calibration.counts_per_rev': 'encoder counts per revolution [-]',
+    'calibration.zero_offset': 'encoder count at theta = 0 [-]',
+    'safety.command_timeout': 'dead-man: oldest valid command applied [s]',
+    'safety.voltage_limit': 'largest |command| accepted [V]',
+    'safety.supply_pressure_max': 'supply pressure latching a fault [Pa]',
+    'safety.angle_min': 'soft limit: lower angles latch a fault [rad]',
+    'safety.angle_max': 'soft limit: higher angles latch a fault [rad]',
+}
+for _name in ('supply', 'a', 'b'):
+    DESCRIPTIONS[f'calibration.{_name}_scale'] = f'{_name} transmitter gain [Pa per ADC count]'
+    DESCRIPTIONS[f'calibration.{_name}_offset'] = f'{_name} transmitter offset [Pa]'
+DEADMAN_CHECK = 0.002  # [s]
+
+
+class BridgeNode(LifecycleNode):
+    """Encoder/pressure samples in, valve commands out, over UDP."""
+
+    def __init__(self) -> None:
+        super().__init__('hardware_bridge')
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, read_only=list(DEFAULTS))
+        self.mode = str(values['mode'])
+        if self.mode not in ('realtime', 'lockstep'):
+            raise ParameterError(f'mode = {self.mode!r}: must be realtime or lockstep')
+        self.period = float(values['control_period'])
+        if not 0.0 < self.period <= 0.1:
+            raise ParameterError(f'control_period = {self.period}: must lie in (0, 0.1] s')
+        for name in ('target_port', 'local_port'):
+            if not 1 <= int(values[name]) <= 65535:
+                raise ParameterError(f'{name} = {values[name]}: must lie in [1, 65535]')
+        self.target = (str(values['target_host']), int(values['target_port']))
+        self.local_port = int(values['local_port'])
+        late_after = float(values['late_after'])
+        if not 0.0 < late_after <= 1.0:
+            raise ParameterError(f'late_after = {late_after}: must lie in (0, 1] s')
+        self.calibration = Calibration.from_mapping(
+            {k.split('.', 1)[1]: v for k, v in values.items() if k.startswith('calibration.')})
+        self.limits = SafetyLimits(**{k.split('.', 1)[1]: float(v) for k, v in values.items()
+                                      if k.startswith('safety.')}).validate()
+        self.required = parse_required(values['required_subscribers'])
+        self.guard = ValveGuard(self.limits)
+        self.filter = SequenceFilter(late_after=late_after)
+        self.lock = threading.Lock()
+        self.session = int.from_bytes(os.urandom(4), 'little')
+        self.seq = 0
+        self.sock: socket.socket | None = None
+        self.receiver: threading.Thread | None = None
+        self.receiving = False
+        self.malformed = 0
+        self.commands_sent = 0
+        self.sent_voltage = 0.0
+        self.last_sample: Sample | None = None
+        self.last_angle = 0.0
+        self.last_supply = 0.0
+        self.link_delay = 0.0
+        self.ready = self.mode == 'realtime'
+        self.pending: Sample | None = None  # lock-step: sample waiting for the graph
+        self.published_seq: int | None = None
+        self.answers: dict[int, bytes] = {}  # lock-step: command datagram per sample seq
+        self.period_ns = period_ns(self.period)
+        self.encoder_pub: Any = None
+        self.pressure_pub: Any = None
+        self.clock_pub: Any = None
+        self.status_pub = self.create_publisher(BridgeStatus, 'bridge_status', topics.DATA_QOS)
+        self.diagnostics = diagnostics.Diagnostics(self, hardware_id='udp target')
+        self.create_service(Trigger, '~/clear_fault', self.on_clear_fault)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(DEADMAN_CHECK, self.on_deadman_check, clock=steady)
+        self.create_timer(0.1, self.on_status, clock=steady)
+        self.create_timer(1.0, self.on_summary, clock=steady)
+        if self.mode == 'lockstep':
+            self.create_timer(0.05, self.on_start_check, clock=steady)
+        self.get_logger().info(
+            f'{self.mode} bridge, target {self.target[0]}:{self.target[1]}, samples on '
+            f'{self.local_port}')
+        if bool(values['autostart']):
+            self.trigger_configure()
+            self.trigger_activate()
+
+    # ---------------------------------------------------------------- lifecycle
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Open the socket and start the samples."""
+        try:
+            sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+            sock.bind(('', self.local_port))
+        except OSError as exc:
+            self.get_logger().error(f'cannot open UDP port {self.local_port}: {exc}')
+            return TransitionCallbackReturn.FAILURE
+        sock.settimeout(0.1)
+        self.sock = sock
+        self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
+        self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
+                                                  topics.DATA_QOS)
+        if self.mode == 'lockstep':
+            self.clock_pub = self.create_publisher(ClockMsg, '/clock', topics.DATA_QOS)
+        self.command_sub = self.create_subscription(
+            ValveCommand, topics.VALVE_COMMAND, self.on_command,
+            topics.subscription_qos(self.mode))
+        self.receiving = True
+        self.receiver = threading.Thread(target=self.receive_loop, daemon=True)
+        self.receiver.start()
+        self.get_logger().info('configured: UDP open, samples flowing')
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Enable the valve output."""
+        with self.lock:
+            self.guard.enabled = True
+        self.get_logger().info('active: valve output enabled')
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """0 V, output disabled."""
+        with self.lock:
+            self.guard.enabled = False
+        self.send_voltage(0.0)
+        self.get_logger().info('inactive: valve at 0 V, output disabled')
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """0 V and close."""
+        self.close_link()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """0 V and close."""
+        self.close_link()
+        return TransitionCallbackReturn.SUCCESS
+
+    def close_link(self) -> None:
+        """Send 0 V, stop the receiver, close the socket, drop the data endpoints."""
+        with self.lock:
+            self.guard.enabled = False
+        self.send_voltage(0.0)
+        self.receiving = False
+        if self.receiver is not None:
+            self.receiver.join(timeout=1.0)
+            self.receiver = None
+        if self.sock is not None:
+            self.sock.close()
+            self.sock = None
+        for attr in ('encoder_pub', 'pressure_pub', 'clock_pub'):
+            pub = getattr(self, attr)
+            if pub is not None:
+                self.destroy_publisher(pub)
+                setattr(self, attr, None)
+        if getattr(self, 'command_sub', None) is not None:
+            self.destroy_subscription(self.command_sub)
+            self.command_sub = None
+
+    def close(self) -> None:
+        """At process exit (run_node): the valve gets 0 V before the socket closes."""
+        self.close_link()
+
+    # ------------------------------------------------------------------- target
+    def send_voltage(self, voltage: float, echo: int = NO_ECHO) -> None:
+        """One COMMAND datagram to the target."""
+        sock = self.sock
+        if sock is None:
+            return
+        flags = FLAG_LOCKSTEP if self.mode == 'lockstep' else 0
+        data = encode_command(self.session, self.seq, int(time.monotonic() * 1e6), voltage,
+                              echo, flags)
+        self.seq += 1
+        try:
+            sock.sendto(data, self.target)
+        except OSError:
+            return
+        self.commands_sent += 1
+        self.sent_voltage = voltage
+        if self.mode == 'lockstep' and echo != NO_ECHO:
+            self.answers[echo] = data
+            self.answers.pop(echo - 100, None)
+
+    def receive_loop(self) -> None:
+        """Receiver thread: one datagram at a time, until the link closes."""
+        while self.receiving and self.sock is not None:
+            try:
+                data, _ = self.sock.recvfrom(256)
+            except TimeoutError:
+                continue
+            except OSError:
+                return
+            self.on_datagram(data, time.monotonic())
+
+    def on_datagram(self, data: bytes, received: float) -> None:
+        """Check a datagram and publish its sample (or count why not)."""
+        try:
+            msg = decode(data)
+        except ProtocolError:
+            self.malformed += 1
+            return
+        if not isinstance(msg, Sample):
+            self.malformed += 1
+            return
+        h = msg.header
+        if (self.mode == 'lockstep' and h.flags & FLAG_RETRANSMIT
+                and h.seq == self.published_seq and h.session == self.filter.session):
+            answer = self.answers.get(h.seq)  # our command was lost: send it again
+            if answer is not None and self.sock is not None:
+                self.sock.sendto(answer, self.target)
+            return
+        restarts = self.filter.restarts
+        with self.lock:
+            admitted = self.filter.admit(h, received)
+        if self.filter.restarts != restarts:
+            text = f'target restarted: new session {h.session:08x}; following it'
+            self.get_logger().warning(text)
+            self.diagnostics.publish(diagnostics.WARN, text, self.counters())
+            self.published_seq = None
+            self.answers.clear()
+        if not admitted:
+            return
+        if self.filter.best_delay is not None:
+            self.link_delay = (received - h.time_us * 1e-6) - self.filter.best_delay
+        angle = self.calibration.angle(msg.counts)
+        p_s, p_a, p_b = self.calibration.pressures(msg.p_supply, msg.p_a, msg.p_b)
+        with self.lock:
+            new = self.guard.on_sample(angle, p_s)
+            self.last_sample, self.last_angle, self.last_supply = msg, angle, p_s
+        if new:
+            self.send_voltage(0.0)
+            text = (f'fault latched: {new.name} (angle {angle:.4g} rad, supply {p_s:.4g} Pa);'
+                    ' valve at 0 V until ~/clear_fault')
+            self.get_logger().error(text)
+            self.diagnostics.publish(diagnostics.ERROR, text, self.counters())
+        if self.mode == 'lockstep':
+            self.pending = msg
+            if self.ready:
+                self.publish_sample(msg, angle, (p_s, p_a, p_b))
+            return
+        self.publish_sample(msg, angle, (p_s, p_a, p_b))
+
+    def publish_sample(self, msg: Sample, angle: float, p: tuple[float, float, float]) -> None:
+        """Encoder and pressure messages of one sample (and /clock in lock-step)."""
+        if self.encoder_pub is None:
+            return
+        if self.mode == 'lockstep':
+            stamp = to_time(msg.header.time_us * 1000)
+            self.clock_pub.publish(ClockMsg(clock=stamp))
+            self.published_seq = msg.header.seq
+            self.pending = None
+        else:
+            stamp = self.get_clock().now().to_msg()
+        encoder = Encoder(counts=msg.counts - self.calibration.zero_offset, angle=angle)
+        encoder.header.stamp = stamp
+        encoder.header.frame_id = 'shaft'
+        pressures = ChamberPressures(supply=p[0], chamber_a=p[1], chamber_b=p[2])
+        pressures.header.stamp = stamp
+        self.encoder_pub.publish(encoder)
+        self.pressure_pub.publish(pressures)
+
+    # ---------------------------------------------------------------- callbacks
+    def on_command(self, msg: ValveCommand) -> None:
+        """Forward a valve command through the guard."""
+        now = time.monotonic()
+        with self.lock:
+            valid = self.guard.on_command(msg.voltage, now)
+            voltage = self.guard.output(now)
+        if not valid:
+            self.diagnostics.publish(diagnostics.WARN, f'rejected command {msg.voltage!r} V',
+                                     self.counters())
+        echo = NO_ECHO
+        if self.mode == 'lockstep':
+            echo = self.sample_seq_for(msg)
+            if echo is None:
+                return  # not the command of the sample being answered
+        elif self.last_sample is not None:
+            echo = self.last_sample.header.seq
+        self.send_voltage(voltage, echo)
+
+    def sample_seq_for(self, msg: ValveCommand) -> int | None:
+        """Lock-step: the seq of the published sample whose stamp the command carries."""
+        sample = self.last_sample
+        if sample is None or self.published_seq is None:
+            return None
+        if to_ns(msg.header.stamp) != sample.header.time_us * 1000:
+            return None
+        return self.published_seq
+
+    def on_start_check(self) -> None:
+        """Lock-step: publish the held sample once the required subscribers are there."""
+        if self.ready:
+            return
+        if any(self.count_subscribers(t) < n for t, n in self.required.items()):
+            return
+        self.ready = True
+        self.get_logger().info('graph ready, following the lock-step target')
+        pending = self.pending
+        if pending is not None:
+            angle = self.calibration.angle(pending.counts)
+            self.publish_sample(pending, angle, self.calibration.pressures(
+                pending.p_supply, pending.p_a, pending.p_b))
+
+    def on_deadman_check(self) -> None:
+        """Every 2 ms: 0 V to the target while no valid command is fresh (real time)."""
+        if self.mode != 'realtime' or self.sock is None:
+            return
+        now = time.monotonic()
+        with self.lock:
+            was = self.guard.deadman_events
+            stale = self.guard.stale(now) and self.guard.enabled
+            self.guard.output(now)
+            engaged = self.guard.deadman_events != was
+            age = self.guard.command_age(now)
+        if stale:
+            self.send_voltage(0.0)
+        if engaged:
+            text = f'dead-man: last valid command {age * 1e3:.1f} ms old, 0 V sent'
+            self.get_logger().warning(text)
+            self.diagnostics.publish(diagnostics.WARN, text,
+                                     {'command age [s]': age, **self.counters()})
+
+    def on_clear_fault(self, request: Trigger.Request, response: Trigger.Response
+                       ) -> Trigger.Response:
+        """``~/clear_fault``: clear the latched faults if their cause is gone."""
+        with self.lock:
+            ok, text = self.guard.clear(self.last_angle, self.last_supply)
+        response.success, response.message = ok, text
+        self.get_logger().info(f'clear_fault: {text}')
+        self.diagnostics.publish(diagnostics.OK if ok else diagnostics.ERROR, text,
+                                 self.counters())
+        return response
+
+    def counters(self) -> dict[str, object]:
+        """Diagnostic values."""
+        f = self.filter
+        return {'faults [bits]': int(self.guard.latched), 'samples accepted [-]': f.accepted,
+                'malformed [-]': self.malformed, 'duplicated [-]': f.duplicated,
+                'reordered [-]': f.reordered, 'late [-]': f.late, 'lost [-]': f.lost,
+                'target restarts [-]': f.restarts, 'commands sent [-]': self.commands_sent,
+                'commands rejected [-]': self.guard.rejected,
+                'dead-man events [-]': self.guard.deadman_events}
+
+    def status(self) -> BridgeStatus:
+        """The BridgeStatus of now."""
+        now = time.monotonic()
+        f = self.filter
+        sample = self.last_sample
+        with self.lock:
+            msg = BridgeStatus(
+                output_enabled=self.guard.enabled, faults=int(self.guard.latched),
+                deadman=self.guard.stale(now), command_age=self.guard.command_age(now),
+                sent_voltage=self.sent_voltage,
+                applied_voltage=sample.applied if sample else 0.0,
+                target_deadman=bool(sample.status & TARGET_DEADMAN) if sample else True,
+                target_session=f.session or 0, target_restarts=f.restarts,
+                samples_accepted=f.accepted, malformed=self.malformed,
+                duplicated=f.duplicated, reordered=f.reordered, late=f.late, lost=f.lost,
+                commands_sent=self.commands_sent, commands_rejected=self.guard.rejected,
+                deadman_events=self.guard.deadman_events, link_delay=self.link_delay)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        return msg
+
+    def on_status(self) -> None:
+        """10 Hz: bridge_status."""
+        self.status_pub.publish(self.status())
+
+    def on_summary(self) -> None:
+        """1 Hz: /diagnostics with the counters."""
+        latched = self.guard.latched
+        level = diagnostics.ERROR if latched else diagnostics.OK
+        text = f'fault latched: {latched.name}' if latched else (
+            'active' if self.guard.enabled else 'output disabled')
+        self.diagnostics.publish(level, text, self.counters())
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run vdc_hardware_bridge hardware_bridge``."""
+    return run_node(BridgeNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

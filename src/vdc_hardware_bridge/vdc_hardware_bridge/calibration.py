@@ -1,0 +1,105 @@
+"""Calibration of the rig's raw I/O: encoder counts and transmitter ADC codes to SI.
+
+Encoder (thesis 4.1: incremental, 12 bit)::
+
+    theta = 2 pi (counts - zero_offset) / counts_per_rev            [rad]
+
+Pressure transmitters (Trafag NAH 8253, 0..250 bar, here read as 0..10 V on a 16-bit ADC)::
+
+    p = scale * code + offset                                       [Pa]
+
+with ``scale`` [Pa per ADC count] and ``offset`` [Pa] per transmitter. The target emulator
+uses the inverse (``pressure_code``) to produce the codes a real board would read.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+ADC_MAX = 65535
+FULL_SCALE = 25.0e6  # [Pa] 250 bar
+
+
+class CalibrationError(ValueError):
+    """A calibration value is invalid; the message names it and its range."""
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Raw-to-SI conversion of the bridge.
+
+    Attributes:
+        counts_per_rev: encoder counts per shaft revolution [-].
+        zero_offset: encoder count at theta = 0 [-].
+        supply_scale, a_scale, b_scale: transmitter gains [Pa per ADC count].
+        supply_offset, a_offset, b_offset: transmitter offsets [Pa].
+    """
+
+    counts_per_rev: int = 4096
+    zero_offset: int = 0
+    supply_scale: float = FULL_SCALE / ADC_MAX
+    a_scale: float = FULL_SCALE / ADC_MAX
+    b_scale: float = FULL_SCALE / ADC_MAX
+    supply_offset: float = 0.0
+    a_offset: float = 0.0
+    b_offset: float = 0.0
+
+    def validate(self) -> Calibration:
+        """Raise CalibrationError naming the first invalid value and its range."""
+        if not (isinstance(self.counts_per_rev, int) and 1 <= self.counts_per_rev <= 2**24):
+            raise CalibrationError(f'calibration.counts_per_rev = {self.counts_per_rev!r}: '
+                                   'must be an integer in [1, 16777216]')
+        if not isinstance(self.zero_offset, int):
+            raise CalibrationError(f'calibration.zero_offset = {self.zero_offset!r}: '
+                                   'must be an integer count')
+        for name in ('supply_scale', 'a_scale', 'b_scale'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise CalibrationError(f'calibration.{name} = {value!r}: must be finite and > 0')
+        for name in ('supply_offset', 'a_offset', 'b_offset'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and abs(value) <= 1.0e7):
+                raise CalibrationError(
+                    f'calibration.{name} = {value!r}: must lie in [-1e7, 1e7] Pa')
+        return self
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> Calibration:
+        """Build from ``{field: value}`` (unknown names are an error), validated."""
+        known = {f.name: f for f in fields(cls)}
+        changes: dict[str, Any] = {}
+        for key, value in values.items():
+            if key not in known:
+                raise CalibrationError(f'unknown calibration parameter {key!r}')
+            if known[key].type == 'int':
+                if isinstance(value, bool) or not float(value).is_integer():
+                    raise CalibrationError(f'calibration.{key} = {value!r}: must be an integer')
+                value = int(value)
+            else:
+                value = float(value)
+            changes[key] = value
+        return cls(**changes).validate()
+
+    def angle(self, counts: int) -> float:
+        """Shaft angle [rad] of an encoder count."""
+        return 2.0 * math.pi * (counts - self.zero_offset) / self.counts_per_rev
+
+    def counts(self, angle: float) -> int:
+        """Encoder count of a shaft angle [rad] (the emulator's encoder)."""
+        return int(math.floor(angle * self.counts_per_rev / (2.0 * math.pi) + 0.5)) \
+            + self.zero_offset
+
+    def pressures(self, supply: int, a: int, b: int) -> tuple[float, float, float]:
+        """(p_s, p_A, p_B) [Pa] of three ADC codes."""
+        return (self.supply_scale * supply + self.supply_offset,
+                self.a_scale * a + self.a_offset, self.b_scale * b + self.b_offset)
+
+    def pressure_codes(self, p_s: float, p_a: float, p_b: float) -> tuple[int, int, int]:
+        """ADC codes a board reads for (p_s, p_A, p_B) [Pa], clipped to 0..65535."""
+        def code(p: float, scale: float, offset: float) -> int:
+            return min(ADC_MAX, max(0, int(round((p - offset) / scale))))
+        return (code(p_s, self.supply_scale, self.supply_offset),
+                code(p_a, self.a_scale, self.a_offset), code(p_b, self.b_scale, self.b_offset))

@@ -1,0 +1,262 @@
+"""Target emulator: the core plant model behind the bridge's UDP protocol (no ROS).
+
+It stands in for the rig's real-time I/O board (thesis 4.1: dSPACE, 1 ms). Each period it
+reads the valve command datagrams, applies the newest valid one through a 16-bit DAC over
++-10 V (0 V when none is ``command_timeout`` old: the board's own dead-man), integrates the
+plant model (``hydraulic_plant_sim``) and sends a SAMPLE with what a board reads: the
+encoder count and the three transmitters as 16-bit ADC codes (``Calibration``).
+
+Modes:
+
+* ``realtime``: a 1 kHz loop on the monotonic clock, integrating the elapsed time.
+* ``lockstep``: sample k (time_us = k T, ``FLAG_LOCKSTEP``) is sent, then the emulator
+  waits for the command answering it (``echo == k``), re-sending the sample every
+  ``retransmit`` seconds (``FLAG_RETRANSMIT``), then integrates exactly T. Results do not
+  depend on timing, like the simulator node's lock-step.
+
+``--loss p`` drops each outgoing sample and each incoming command with probability p
+(seeded), to test the bridge against packet loss.
+
+Run: ``ros2 run vdc_hardware_bridge rig_emulator --bridge 127.0.0.1:47001 --port 47002``
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import random
+import signal
+import socket
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from hydraulic_plant_sim import HydraulicPlant, PlantParams
+from vdc_hardware_bridge.calibration import Calibration
+from vdc_hardware_bridge.protocol import (
+    FLAG_LOCKSTEP,
+    FLAG_RETRANSMIT,
+    NO_ECHO,
+    TARGET_DEADMAN,
+    Command,
+    ProtocolError,
+    SequenceFilter,
+    decode,
+    encode_sample,
+)
+
+DAC_MAX = 32767
+VOLTAGE_LIMIT = 10.0
+
+
+def dac(voltage: float) -> float:
+    """The voltage a 16-bit DAC over +-10 V puts out for ``voltage`` [V]."""
+    code = max(-DAC_MAX, min(DAC_MAX, round(voltage / VOLTAGE_LIMIT * DAC_MAX)))
+    return code * VOLTAGE_LIMIT / DAC_MAX
+
+
+def plant_params(path: Path | None) -> tuple[PlantParams, float]:
+    """Plant parameters and initial angle from a plant.yaml (defaults without one)."""
+    if path is None:
+        return PlantParams(), 0.20943951
+    tree = yaml.safe_load(path.read_text())['hydraulic_plant_sim']['ros__parameters']
+    sim = tree.pop('sim', {})
+    return PlantParams.from_mapping(tree), float(sim.get('initial_angle', 0.20943951))
+
+
+@dataclass
+class EmulatorStats:
+    """Counters printed at exit."""
+
+    samples_sent: int = 0
+    samples_dropped: int = 0
+    commands_applied: int = 0
+    commands_dropped: int = 0
+    commands_rejected: int = 0
+    deadman_events: int = 0
+    filter: SequenceFilter = field(default_factory=SequenceFilter)
+
+
+class Emulator:
+    """The board: UDP in, plant model, UDP out."""
+
+    def __init__(self, bridge: tuple[str, int], port: int, plant: HydraulicPlant,
+                 calibration: Calibration, period: float = 1e-3, loss: float = 0.0,
+                 seed: int = 0, command_timeout: float = 0.02) -> None:
+        self.bridge = bridge
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(('127.0.0.1' if bridge[0] in ('127.0.0.1', 'localhost') else '', port))
+        self.plant = plant
+        self.cal = calibration.validate()
+        self.period = period
+        self.loss = loss
+        self.rng = random.Random(seed)
+        self.timeout = command_timeout
+        self.session = int.from_bytes(os.urandom(4), 'little')
+        self.seq = 0
+        self.voltage = 0.0
+        self.command_time: float | None = None
+        self.echo = NO_ECHO
+        self.deadman = True
+        self.stats = EmulatorStats()
+        self.running = True
+
+    def stop(self, *_: Any) -> None:
+        """Signal handler: end the loop."""
+        self.running = False
+
+    # ------------------------------------------------------------------ I/O
+    def send_sample(self, time_us: int, applied: float, flags: int = 0) -> None:
+        """Read the sensors and send one SAMPLE (unless the loss injection drops it)."""
+        m = self.plant.measure()
+        codes = self.cal.pressure_codes(m.p_s, m.p_a, m.p_b)
+        data = encode_sample(self.session, self.seq, time_us,
+                             m.encoder_counts + self.cal.zero_offset, *codes,
+                             status=TARGET_DEADMAN if self.deadman else 0, applied=applied,
+                             echo=self.echo, flags=flags)
+        if self.loss and self.rng.random() < self.loss:
+            self.stats.samples_dropped += 1
+        else:
+            self.sock.sendto(data, self.bridge)
+            self.stats.samples_sent += 1
+
+    def receive(self, now: float, timeout: float | None) -> Command | None:
+        """Take one admitted, valid COMMAND from the socket (None on timeout/nothing)."""
+        self.sock.settimeout(timeout)
+        try:
+            data, _ = self.sock.recvfrom(256)
+        except (BlockingIOError, TimeoutError):
+            return None
+        if self.loss and self.rng.random() < self.loss:
+            self.stats.commands_dropped += 1
+            return None
+        try:
+            msg = decode(data)
+        except ProtocolError:
+            self.stats.commands_rejected += 1
+            return None
+        if not isinstance(msg, Command) or not self.stats.filter.admit(msg.header, now):
+            return None
+        if not (math.isfinite(msg.voltage) and abs(msg.voltage) <= VOLTAGE_LIMIT):
+            self.stats.commands_rejected += 1
+            return None
+        return msg
+
+    def apply(self, msg: Command, now: float) -> None:
+        """Hold a valid command from ``now`` [s]."""
+        self.voltage = dac(msg.voltage)
+        self.command_time = now
+        self.echo = msg.echo
+        self.stats.commands_applied += 1
+
+    def applied(self, now: float) -> float:
+        """The DAC output at ``now``: the held command, or 0 V after the dead-man timeout."""
+        fresh = self.command_time is not None and now - self.command_time <= self.timeout
+        if not fresh and not self.deadman:
+            self.stats.deadman_events += 1
+        self.deadman = not fresh
+        return self.voltage if fresh else 0.0
+
+    # ---------------------------------------------------------------- loops
+    def run_realtime(self, duration: float) -> None:
+        """The 1 kHz loop on the monotonic clock."""
+        start = time.monotonic()
+        last = start
+        k = 0
+        while self.running:
+            now = time.monotonic()
+            while True:
+                msg = self.receive(now, 0.0)
+                if msg is None:
+                    break
+                self.apply(msg, now)
+            applied = self.applied(now)
+            dt = min(max(now - last, 0.1 * self.period), 10.0 * self.period)
+            last = now
+            self.plant.step(applied, dt)
+            self.send_sample(int(now * 1e6), applied)
+            self.seq += 1
+            k += 1
+            if duration and now - start >= duration:
+                return
+            delay = start + k * self.period - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+
+    def run_lockstep(self, duration: float, retransmit: float = 0.05) -> None:
+        """Sample k, wait for its command, integrate T; ``duration`` of simulated time."""
+        ticks = int(round(duration / self.period)) if duration else 0
+        k = 0
+        while self.running and (not ticks or k < ticks):
+            time_us = int(round(k * self.period * 1e6))
+            self.send_sample(time_us, self.voltage, FLAG_LOCKSTEP)
+            sent = time.monotonic()
+            while self.running:
+                msg = self.receive(time.monotonic(), max(0.0, sent + retransmit
+                                                         - time.monotonic()))
+                if msg is not None and msg.echo == self.seq:
+                    self.apply(msg, time.monotonic())
+                    break
+                if time.monotonic() - sent >= retransmit:
+                    self.send_sample(time_us, self.voltage, FLAG_LOCKSTEP | FLAG_RETRANSMIT)
+                    sent = time.monotonic()
+            self.deadman = False
+            self.plant.step(self.voltage, self.period)
+            self.seq += 1
+            k += 1
+
+
+def parse_address(text: str) -> tuple[str, int]:
+    """``host:port`` -> (host, port)."""
+    host, _, port = text.rpartition(':')
+    if not host or not port.isdigit():
+        raise argparse.ArgumentTypeError(f'{text!r}: expected host:port')
+    return host, int(port)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line of ``rig_emulator``."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--bridge', type=parse_address, default=('127.0.0.1', 47001),
+                        help='where samples go: the bridge host:port')
+    parser.add_argument('--port', type=int, default=47002, help='UDP port for commands')
+    parser.add_argument('--mode', choices=('realtime', 'lockstep'), default='realtime')
+    parser.add_argument('--duration', type=float, default=0.0,
+                        help='run time (lock-step: simulated), 0 = until stopped [s]')
+    parser.add_argument('--loss', type=float, default=0.0,
+                        help='probability of dropping each datagram, both ways [-]')
+    parser.add_argument('--seed', type=int, default=0, help='seed of the loss injection')
+    parser.add_argument('--plant-config', type=Path, default=None,
+                        help='plant.yaml with the physical parameters (defaults without)')
+    args = parser.parse_args(argv)
+    if not 0.0 <= args.loss < 1.0:
+        parser.error(f'--loss {args.loss}: must lie in [0, 1)')
+    params, theta0 = plant_params(args.plant_config)
+    plant = HydraulicPlant(params, theta0=theta0)
+    emulator = Emulator(args.bridge, args.port, plant, Calibration(), loss=args.loss,
+                        seed=args.seed)
+    signal.signal(signal.SIGINT, emulator.stop)
+    signal.signal(signal.SIGTERM, emulator.stop)
+    print(f'[rig_emulator] {args.mode}, session {emulator.session:08x}, listening on '
+          f'{args.port}, samples to {args.bridge[0]}:{args.bridge[1]}, loss {args.loss:g}',
+          flush=True)
+    if args.mode == 'lockstep':
+        emulator.run_lockstep(args.duration)
+    else:
+        emulator.run_realtime(args.duration)
+    s = emulator.stats
+    print(f'[rig_emulator] done: {emulator.seq} periods, samples sent {s.samples_sent} '
+          f'dropped {s.samples_dropped}, commands applied {s.commands_applied} dropped '
+          f'{s.commands_dropped} rejected {s.commands_rejected}, dead-man events '
+          f'{s.deadman_events}', flush=True)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

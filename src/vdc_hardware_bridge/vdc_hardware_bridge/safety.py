@@ -1,0 +1,137 @@
+"""Fail-safes of the bridge: what voltage may reach the valve (no ROS; time passed in).
+
+``ValveGuard.output(now)`` is the only way to a voltage for the target. It is 0 V unless
+all of these hold:
+
+* the output is enabled (the lifecycle node is active);
+* no fault is latched. A supply pressure above ``supply_pressure_max`` or a shaft angle
+  outside ``[angle_min, angle_max]`` latches a fault (``Latch`` bits) that stays until
+  ``clear()`` is called while the condition is gone;
+* the last valid command is at most ``command_timeout`` old (the dead-man).
+
+A command that is NaN, infinite or beyond +-``voltage_limit`` is rejected and counted; it
+also drops the output to 0 V at once (the last valid command is forgotten), so a bad value
+never reaches the valve and no older value is replayed in its place.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntFlag
+
+
+class SafetyError(ValueError):
+    """A safety limit is invalid; the message names it and its range."""
+
+
+class Latch(IntFlag):
+    """Latched faults; the values are those of ``BridgeStatus.FAULT_*``."""
+
+    NONE = 0
+    SUPPLY_OVERPRESSURE = 1
+    ANGLE_LIMIT = 2
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """Numbers of the fail-safes.
+
+    Attributes:
+        command_timeout: dead-man: oldest valid command still applied [s].
+        voltage_limit: largest |command| accepted [V].
+        supply_pressure_max: supply pressure that latches a fault [Pa].
+        angle_min, angle_max: soft limits of the shaft angle [rad].
+    """
+
+    command_timeout: float = 0.02
+    voltage_limit: float = 10.0
+    supply_pressure_max: float = 2.2e7
+    angle_min: float = -0.52359878
+    angle_max: float = 1.04719755
+
+    def validate(self) -> SafetyLimits:
+        """Raise SafetyError naming the first invalid limit and its range."""
+        if not (math.isfinite(self.command_timeout) and 0.0 < self.command_timeout <= 1.0):
+            raise SafetyError(f'safety.command_timeout = {self.command_timeout!r}: must lie '
+                              'in (0, 1] s')
+        if not (math.isfinite(self.voltage_limit) and 0.0 < self.voltage_limit <= 10.0):
+            raise SafetyError(f'safety.voltage_limit = {self.voltage_limit!r}: must lie in '
+                              '(0, 10] V (the 4WRPEH input range)')
+        if not (math.isfinite(self.supply_pressure_max) and self.supply_pressure_max > 0.0):
+            raise SafetyError(f'safety.supply_pressure_max = {self.supply_pressure_max!r}: '
+                              'must be finite and > 0')
+        if not (math.isfinite(self.angle_min) and math.isfinite(self.angle_max)
+                and self.angle_min < self.angle_max):
+            raise SafetyError(f'safety.angle_min = {self.angle_min!r}, safety.angle_max = '
+                              f'{self.angle_max!r}: need finite angle_min < angle_max')
+        return self
+
+
+class ValveGuard:
+    """The valve output's state machine (rules in the module docstring)."""
+
+    def __init__(self, limits: SafetyLimits) -> None:
+        self.limits = limits.validate()
+        self.enabled = False
+        self.latched = Latch.NONE
+        self.rejected = 0
+        self.deadman_events = 0
+        self._voltage = 0.0
+        self._since: float | None = None
+        self._stale = True
+
+    def on_command(self, voltage: float, now: float) -> bool:
+        """A command arrived at ``now`` [s]; False (counted, output 0 V) if it is invalid."""
+        if not (math.isfinite(voltage) and abs(voltage) <= self.limits.voltage_limit):
+            self.rejected += 1
+            self._since = None
+            return False
+        self._voltage = voltage
+        self._since = now
+        return True
+
+    def on_sample(self, angle: float, supply: float) -> Latch:
+        """Check a sample [rad, Pa]; the faults it latched now (NONE if none)."""
+        new = Latch.NONE
+        if not supply <= self.limits.supply_pressure_max:
+            new |= Latch.SUPPLY_OVERPRESSURE
+        if not self.limits.angle_min <= angle <= self.limits.angle_max:
+            new |= Latch.ANGLE_LIMIT
+        new &= ~self.latched
+        self.latched |= new
+        return new
+
+    def clear(self, angle: float, supply: float) -> tuple[bool, str]:
+        """Clear the latched faults if their conditions are gone (the last sample's values)."""
+        if not self.latched:
+            return True, 'no fault latched'
+        still = Latch.NONE
+        if not supply <= self.limits.supply_pressure_max:
+            still |= Latch.SUPPLY_OVERPRESSURE
+        if not self.limits.angle_min <= angle <= self.limits.angle_max:
+            still |= Latch.ANGLE_LIMIT
+        if still:
+            return False, f'not cleared: {still.name} still present'
+        cleared = self.latched
+        self.latched = Latch.NONE
+        self._since = None  # a fresh command is needed before the valve moves again
+        return True, f'cleared {cleared.name}'
+
+    def stale(self, now: float) -> bool:
+        """True when no valid command is at most ``command_timeout`` old at ``now``."""
+        return self._since is None or now - self._since > self.limits.command_timeout
+
+    def output(self, now: float) -> float:
+        """The voltage allowed to reach the valve at ``now`` [V]."""
+        stale = self.stale(now)
+        if stale and not self._stale and self.enabled:
+            self.deadman_events += 1
+        self._stale = stale
+        if not self.enabled or self.latched or stale:
+            return 0.0
+        return self._voltage
+
+    def command_age(self, now: float) -> float:
+        """Age of the last valid command [s] (inf if none)."""
+        return math.inf if self._since is None else now - self._since
