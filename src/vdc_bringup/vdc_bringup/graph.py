@@ -168,3 +168,43 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None) -
     time.sleep(2.0)  # the plant holds 0 V at rest while it loads; the reference starts after
     graph.start('trajectory', node_command('trajectory', {'mode': 'realtime'}), log_dir)
     return graph
+
+
+def emulator_command(mode: str, duration: float, bridge_port: int = 47001,
+                     port: int = 47002, loss: float = 0.0, seed: int = 0) -> list[str]:
+    """Command line of the target emulator (not a ROS node: no --ros-args)."""
+    package, exe, _ = NODES['emulator']
+    return [str(executable(package, exe)), '--mode', mode, '--duration', str(duration),
+            '--bridge', f'127.0.0.1:{bridge_port}', '--port', str(port), '--loss', str(loss),
+            '--seed', str(seed), '--plant-config', str(config.CONFIG_DIR / 'plant.yaml')]
+
+
+def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
+                 mode: str = 'lockstep', loss: float = 0.0, ports: tuple[int, int] = (47001,
+                                                                                      47002),
+                 controller: bool = True) -> Graph:
+    """The graph with the hardware bridge and the target emulator in place of the plant.
+
+    Lock-step: the emulator runs ``duration`` of simulated time and exits (wait for
+    ``emulator``); the bridge publishes /clock. Real time: the emulator runs ``duration``
+    seconds of wall time.
+    """
+    graph = Graph()
+    lockstep = mode == 'lockstep'
+    if bag is not None:
+        graph.start('recorder', node_command('recorder', {'output': str(bag)},
+                                             use_sim_time=lockstep), log_dir)
+    if controller:
+        graph.start('controller', node_command(
+            'controller', {'law': law, 'mode': mode}, use_sim_time=lockstep), log_dir)
+    traj = {'mode': mode, **({'duration': float(duration)} if lockstep else {})}
+    graph.start('trajectory', node_command('trajectory', traj, use_sim_time=lockstep), log_dir)
+    required = required_subscribers(bag is not None) if controller else []
+    graph.start('bridge', node_command('bridge', {
+        'mode': mode, 'local_port': ports[0], 'target_port': ports[1],
+        'required_subscribers': required or ['encoder=0']}), log_dir)
+    if not lockstep:
+        time.sleep(2.0)  # discovery before the samples flow
+    graph.start('emulator', emulator_command(mode, duration, ports[0], ports[1], loss),
+                log_dir)
+    return graph

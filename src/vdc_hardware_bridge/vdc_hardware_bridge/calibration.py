@@ -88,8 +88,8 @@ class Calibration:
         return 2.0 * math.pi * (counts - self.zero_offset) / self.counts_per_rev
 
     def counts(self, angle: float) -> int:
-        """Encoder count of a shaft angle [rad] (the emulator's encoder)."""
-        return int(math.floor(angle * self.counts_per_rev / (2.0 * math.pi) + 0.5)) \
+        """Encoder count of a shaft angle [rad]: floor, as the plant's incremental encoder."""
+        return int(math.floor(angle * self.counts_per_rev / (2.0 * math.pi) + 1e-9)) \
             + self.zero_offset
 
     def pressures(self, supply: int, a: int, b: int) -> tuple[float, float, float]:
