@@ -7,6 +7,7 @@ PY := $(VENV)/bin/python
 SRC := src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_bringup:src/vdc_hardware_bridge
 RUN := PYTHONPATH=$(SRC) $(PY)
 DURATION ?= 120
+TARGET ?= sim
 OUT ?= results/offline
 
 .PHONY: setup ros demo offline analyze zn test test-core lint bench faults clean
@@ -28,8 +29,9 @@ install/.stamp: $(VENV)/.stamp requirements-ros.txt tools/setup_ros.sh $(ROS_SOU
 ros: install/.stamp
 
 ## The main job: the thesis experiment on the node graph, recorded to bags, with a table.
+## TARGET=emulator runs it through the hardware bridge against the target emulator.
 demo: ros
-	tools/rosenv $(PY) -m vdc_bringup.demo --duration $(DURATION) $(if $(filter command line,$(origin OUT)),--out $(OUT))
+	tools/rosenv $(PY) -m vdc_bringup.demo --duration $(DURATION) --target $(TARGET) $(if $(filter command line,$(origin OUT)),--out $(OUT))
 
 ## The thesis experiment offline: every controller on the thesis sine, table + plots.
 offline: setup
@@ -66,6 +68,7 @@ bench: ros
 	tools/rosenv $(PY) bench/bench_lockstep.py
 	tools/rosenv $(PY) bench/bench_realtime.py
 	tools/rosenv $(PY) bench/bench_recorder.py
+	tools/rosenv $(PY) bench/bench_bridge.py
 
 clean:
 	rm -rf results .pytest_cache .ruff_cache build install log

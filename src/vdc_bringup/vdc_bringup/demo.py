@@ -7,9 +7,14 @@ SIGINT (the bags are finalised) and then computes the comparison table from the 
 bags, not from memory. Writes ``<out>/<law>/`` (rosbag2: metadata.yaml + .mcap),
 ``<out>/summary.json`` (the offline experiment's keys) and ``<out>/results.md``.
 
+``--target emulator`` runs the same experiment against the target emulator through the
+hardware bridge (``vdc_hardware_bridge``: UDP, raw counts and ADC codes, lock-step), in
+place of the simulator node; everything else, the bags included, is the same.
+
 Usage (inside the ROS environment, see ``make demo``)::
 
     python -m vdc_bringup.demo --duration 120 --out bags/thesis
+    python -m vdc_bringup.demo --target emulator --duration 120 --out bags/thesis_bridge
 """
 
 from __future__ import annotations
@@ -40,17 +45,28 @@ def report_progress(law: str) -> Callable[[str], None]:
     return report
 
 
-def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2) -> Path:
-    """Run one law through the graph; return its bag directory."""
+def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2,
+            target: str = 'sim') -> Path:
+    """Run one law through the graph; return its bag directory.
+
+    ``target``: ``sim`` (the simulator node) or ``emulator`` (bridge + target emulator).
+    """
     bag = out / law
     started = time.monotonic()
-    g = graph.start_lockstep(law, duration, out / 'logs' / law, bag)
+    if target == 'emulator':
+        g = graph.start_bridge(law, duration, out / 'logs' / law, bag)
+        driver = 'emulator'
+    else:
+        g = graph.start_lockstep(law, duration, out / 'logs' / law, bag)
+        driver = 'plant'
     try:
-        code = g.wait('plant', timeout=30.0 + duration / min_rtf, progress=report_progress(law))
+        code = g.wait(driver, timeout=30.0 + duration / min_rtf, progress=report_progress(law))
+        if driver == 'emulator':
+            time.sleep(0.5)  # the last samples reach the recorder
     finally:
         codes = g.stop()
     if code != 0:
-        raise graph.GraphError(f'plant exited with {code}:\n' + g.tail('plant'))
+        raise graph.GraphError(f'{driver} exited with {code}:\n' + g.tail(driver))
     bad = {name: c for name, c in codes.items() if c not in (0, None)}
     if bad:
         raise graph.GraphError(f'nodes exited with errors {bad}:\n'
@@ -82,6 +98,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--out', type=Path, default=None,
                         help='output directory (default bags/<date-time>)')
     parser.add_argument('--laws', default=','.join(LAWS), help='comma-separated laws')
+    parser.add_argument('--target', choices=('sim', 'emulator'), default='sim',
+                        help='simulator node, or the target emulator through the bridge')
     args = parser.parse_args(argv)
     if not args.duration > 0.0:
         parser.error('--duration must be > 0')
@@ -95,7 +113,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     for law in laws:
         print(f'running {law} ...', file=sys.stderr, flush=True)
-        run_law(law, args.duration, out)
+        run_law(law, args.duration, out, target=args.target)
     summary = summarize_bags(out, laws)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     table = offline.format_table(summary)

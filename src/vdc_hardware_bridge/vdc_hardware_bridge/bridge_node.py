@@ -38,6 +38,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import socket
+import sys
 import threading
 import time
 from typing import Any
@@ -101,6 +102,7 @@ for _name in ('supply', 'a', 'b'):
     DESCRIPTIONS[f'calibration.{_name}_scale'] = f'{_name} transmitter gain [Pa per ADC count]'
     DESCRIPTIONS[f'calibration.{_name}_offset'] = f'{_name} transmitter offset [Pa]'
 DEADMAN_CHECK = 0.002  # [s]
+SWITCH_INTERVAL = 2e-4  # [s] GIL hand-over between the receiver thread and the executor
 
 
 class BridgeNode(LifecycleNode):
@@ -456,7 +458,13 @@ class BridgeNode(LifecycleNode):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run vdc_hardware_bridge hardware_bridge``."""
+    """Entry point of ``ros2 run vdc_hardware_bridge hardware_bridge``.
+
+    The UDP receiver thread and the executor share the GIL; with CPython's default 5 ms
+    switch interval a command could wait that long behind a sample (bench_bridge). 0.2 ms
+    keeps both paths within a control period.
+    """
+    sys.setswitchinterval(SWITCH_INTERVAL)
     return run_node(BridgeNode, args)
 
 

@@ -210,6 +210,9 @@ class Emulator:
             self.plant.step(self.voltage, self.period)
             self.seq += 1
             k += 1
+            if ticks and k % max(1, ticks // 10) == 0:
+                print(f'[rig_emulator] progress {100 * k // ticks} %: t = '
+                      f'{k * self.period:g} s', flush=True)
 
 
 def parse_address(text: str) -> tuple[str, int]:
