@@ -1,11 +1,13 @@
 """Launch the node graph on a normal ROS 2 Jazzy install.
 
     ros2 launch vdc_bringup thesis_experiment.launch.py law:=vdc_bsi duration:=120
-    ros2 launch vdc_bringup thesis_experiment.launch.py plant:=false   # hardware bridge
+    ros2 launch vdc_bringup thesis_experiment.launch.py target:=emulator   # bridge + emulator
+    ros2 launch vdc_bringup thesis_experiment.launch.py target:=hardware mode:=realtime
 
 Arguments: law (pid | vdc | vdc_bsi | vdc_adaptive), mode (lockstep | realtime), duration
-[s], bag (output directory; empty = bags/<date-time>), record (true | false), plant (start
-the simulator; false when a hardware bridge provides the same topics), namespace.
+[s], bag (output directory; empty = bags/<date-time>), record (true | false), target
+(sim: the simulator node; emulator: the hardware bridge and the target emulator; hardware:
+the bridge alone, in front of the rig's I/O board), namespace.
 The project's own launcher (vdc_bringup.graph, used by ``make demo``) starts the same
 processes with the same parameters where ``ros2 launch`` is not available.
 """
@@ -14,20 +16,28 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, GroupAction
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, GroupAction
 from launch.conditions import IfCondition
-from launch.substitutions import LaunchConfiguration, PythonExpression
+from launch.substitutions import LaunchConfiguration, PathJoinSubstitution, PythonExpression
 from launch_ros.actions import Node, PushRosNamespace
+from launch_ros.substitutions import FindPackagePrefix
 
 
 def generate_launch_description() -> LaunchDescription:
-    """Plant (optional), trajectory, controller and recorder."""
+    """Plant or bridge (+ emulator), trajectory, controller and recorder."""
     config = os.path.join(get_package_share_directory('vdc_bringup'), 'config')
     law = LaunchConfiguration('law')
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
     lockstep = PythonExpression(["'", mode, "' == 'lockstep'"])
     sim_time = {'use_sim_time': lockstep}
+    target = LaunchConfiguration('target')
+
+    def target_is(*names: str) -> IfCondition:
+        return IfCondition(PythonExpression(["'", target, f"' in {names!r}"]))
+
+    required = ['encoder=2', 'pressures=2', 'valve_command=2', 'reference=2',
+                'controller_status=1', '/clock=5']
     args = [
         DeclareLaunchArgument('law', default_value='vdc_bsi',
                               description='pid | vdc | vdc_bsi | vdc_adaptive'),
@@ -37,8 +47,8 @@ def generate_launch_description() -> LaunchDescription:
                               description='simulated seconds [s]'),
         DeclareLaunchArgument('bag', default_value='', description='bag directory'),
         DeclareLaunchArgument('record', default_value='true'),
-        DeclareLaunchArgument('plant', default_value='true',
-                              description='start the simulator (false: hardware bridge)'),
+        DeclareLaunchArgument('target', default_value='sim',
+                              description='sim | emulator (bridge + emulator) | hardware'),
         DeclareLaunchArgument('namespace', default_value=''),
     ]
     nodes = GroupAction([
@@ -56,9 +66,18 @@ def generate_launch_description() -> LaunchDescription:
              name='hydraulic_plant_sim',
              parameters=[os.path.join(config, 'plant.yaml'),
                          {'sim.mode': mode, 'sim.duration': duration,
-                          'sim.required_subscribers': [
-                              'encoder=2', 'pressures=2', 'valve_command=2',
-                              'reference=2', 'controller_status=1', '/clock=5']}],
-             condition=IfCondition(LaunchConfiguration('plant'))),
+                          'sim.required_subscribers': required}],
+             condition=target_is('sim')),
+        Node(package='vdc_hardware_bridge', executable='hardware_bridge',
+             name='hardware_bridge',
+             parameters=[os.path.join(config, 'bridge.yaml'),
+                         {'mode': mode, 'required_subscribers': required}],
+             condition=target_is('emulator', 'hardware')),
+        ExecuteProcess(
+            cmd=[PathJoinSubstitution([FindPackagePrefix('vdc_hardware_bridge'), 'lib',
+                                       'vdc_hardware_bridge', 'rig_emulator']),
+                 '--mode', mode, '--duration', duration,
+                 '--plant-config', os.path.join(config, 'plant.yaml')],
+             output='screen', condition=target_is('emulator')),
     ])
     return LaunchDescription([*args, nodes])

@@ -294,18 +294,31 @@ def test_lifecycle_deactivate_zeroes_and_activate_resumes(bridge_alone):
 
 def test_emulator_deadman_and_raw_units():
     # The test plays the bridge: it reads the emulator's samples and sends its commands.
+    import subprocess
+
     bridge_port, target_port = ports(45)
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.bind(('127.0.0.1', bridge_port))
-    sock.settimeout(0.5)
-    import subprocess
+    sock.settimeout(0.1)
+    samples: list = []
+    reading = [True]
 
+    def read() -> None:
+        while reading[0]:
+            try:
+                samples.append(decode(sock.recvfrom(256)[0]))
+            except (TimeoutError, OSError):
+                continue
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
     proc = subprocess.Popen(graph.emulator_command('realtime', 5.0, bridge_port, target_port),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
-        sock.settimeout(30.0)  # the emulator loads the plant model first
-        first = decode(sock.recvfrom(256)[0])
-        sock.settimeout(0.5)
+        deadline = time.monotonic() + 30.0  # the emulator loads the plant model first
+        while not samples and time.monotonic() < deadline:
+            time.sleep(0.05)
+        first = samples[0]
         assert isinstance(first, Sample)
         assert first.counts == COUNTS_12DEG  # 12 deg at rest, 4096 counts/rev
         assert first.status & TARGET_DEADMAN and first.applied == 0.0
@@ -319,18 +332,21 @@ def test_emulator_deadman_and_raw_units():
             seq += 1
             time.sleep(0.001)
         t_last = time.monotonic()
-        applied = []
-        while time.monotonic() < t_last + 0.1:
-            s = decode(sock.recvfrom(256)[0])
-            applied.append((time.monotonic(), s))
-        before = [s.applied for t, s in applied if t < t_last + 0.005]
-        assert before and before[0] == pytest.approx(1.2345, abs=10 / 32767)  # 16-bit DAC
-        zero = next(t for t, s in applied if s.applied == 0.0 and s.status & TARGET_DEADMAN)
+        time.sleep(0.15)
+        # The samples carry the emulator's CLOCK_MONOTONIC (time_us), the clock of this
+        # process too: each is judged by when it was taken.
+        taken = [(s.header.time_us * 1e-6, s) for s in list(samples)]
+        before = [s.applied for t, s in taken if t_last - 0.1 <= t <= t_last]
+        assert before and all(v == pytest.approx(1.2345, abs=10 / 32767) for v in before)
+        zero = next(t for t, s in taken
+                    if t > t_last and s.applied == 0.0 and s.status & TARGET_DEADMAN)
         print(f'emulator dead-man: last command -> 0 V sample {(zero - t_last) * 1e3:.1f} ms')
         assert zero - t_last <= DEADMAN + 0.001 + SLACK
     finally:
+        reading[0] = False
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=10)
+        reader.join(timeout=1.0)
         sock.close()
 
 
@@ -381,3 +397,35 @@ def test_packet_loss_is_survived_and_shows_in_the_status(tmp_path, loss):
     log = bagio.read_run(bag)
     tracking = log['t'] > log['t'][0] + 3.0  # after the start
     assert np.degrees(np.nanmax(np.abs(log['error'][tracking]))) < 2.0
+
+
+def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
+    from vdc_interfaces.msg import BridgeStatus
+
+    probe = Probe(watch=('diagnostics',))
+    status: list = []
+    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    g = graph.start_bridge('vdc_bsi', 20.0, tmp_path / 'logs', None, mode='realtime',
+                           ports=ports(49))
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not (status and status[-1].commands_sent > 500
+                                                   and not status[-1].deadman):
+            time.sleep(0.05)
+        assert status and not status[-1].deadman, 'the loop did not close'
+        g.processes['controller'].send_signal(signal.SIGKILL)
+        t_kill = time.monotonic()
+        g.processes['controller'].wait(timeout=5.0)
+        hit = probe.rx['diagnostics'].first(
+            t_kill - 0.05, lambda a: a.status and a.status[0].name.endswith('hardware_bridge')
+            and 'dead-man' in a.status[0].message, 3.0)
+        assert hit is not None
+        age = float({kv.key: kv.value for kv in hit[1].status[0].values}['command age [s]'])
+        time.sleep(0.3)
+        print(f'controller SIGKILL: bridge 0 V at command age {age * 1e3:.1f} ms; target '
+              f'applies {status[-1].applied_voltage} V, its dead-man {status[-1].target_deadman}')
+        assert age <= DEADMAN + 0.002 + SLACK
+        assert status[-1].applied_voltage == 0.0 and status[-1].sent_voltage == 0.0
+    finally:
+        g.stop()
+        probe.close()
