@@ -429,3 +429,42 @@ def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
     finally:
         g.stop()
         probe.close()
+
+
+def test_emulator_restart_is_detected_and_the_loop_recovers(tmp_path):
+    from vdc_interfaces.msg import BridgeStatus
+
+    probe = Probe(watch=('diagnostics',))
+    status: list = []
+    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    bridge_port, target_port = ports(50)
+    g = graph.start_bridge('vdc_bsi', 60.0, tmp_path / 'logs', None, mode='realtime',
+                           ports=(bridge_port, target_port))
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not (status and status[-1].samples_accepted
+                                                   > 1000):
+            time.sleep(0.05)
+        first_session = status[-1].target_session
+        g.processes['emulator'].send_signal(signal.SIGKILL)  # the board resets
+        g.processes['emulator'].wait(timeout=5.0)
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        g.start('emulator', graph.emulator_command('realtime', 60.0, bridge_port, target_port),
+                tmp_path / 'logs2')
+        hit = probe.rx['diagnostics'].first(
+            t0, lambda a: a.status and 'target restarted' in a.status[0].message, 30.0)
+        assert hit is not None, g.tail('bridge')
+        accepted = status[-1].samples_accepted
+        time.sleep(1.0)
+        last = status[-1]
+        print(f'emulator restart: reported {(hit[0] - t0) * 1e3:.0f} ms after the new process '
+              f'started (incl. its start-up); session {first_session:08x} -> '
+              f'{last.target_session:08x}')
+        assert last.target_restarts == 1 and last.target_session != first_session
+        assert last.samples_accepted > accepted + 300  # samples flow again, same bridge
+        assert not last.deadman and last.sent_voltage != 0.0  # the loop is closed again
+        assert g.processes['bridge'].poll() is None
+    finally:
+        g.stop()
+        probe.close()
