@@ -16,7 +16,12 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess, GroupAction
+from launch.actions import (
+    DeclareLaunchArgument,
+    ExecuteProcess,
+    GroupAction,
+    SetEnvironmentVariable,
+)
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution, PythonExpression
 from launch_ros.actions import Node, PushRosNamespace
@@ -80,4 +85,6 @@ def generate_launch_description() -> LaunchDescription:
                  '--plant-config', os.path.join(config, 'plant.yaml')],
              output='screen', condition=target_is('emulator')),
     ])
-    return LaunchDescription([*args, nodes])
+    # UDP only: a killed subscriber must not stall a publisher (README, fail-safes).
+    transports = SetEnvironmentVariable('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
+    return LaunchDescription([*args, transports, nodes])
