@@ -387,13 +387,18 @@ def test_packet_loss_is_survived_and_shows_in_the_status(tmp_path, loss):
         time.sleep(0.5)
     finally:
         g.stop()
-    statuses = [m for _, m in bagio.topic_messages(bag, 'bridge_status')]
-    last = max(statuses, key=lambda m: m.samples_accepted)
-    received = last.samples_accepted + last.lost
-    print(f'loss {loss:.0%}: {last.lost} of {received} samples lost '
-          f'({last.lost / received:.1%}), late {last.late}, dead-man events '
-          f'{last.deadman_events}')
-    assert 0.3 * loss <= last.lost / received <= 2.0 * loss + 0.01
+    statuses = sorted((m for _, m in bagio.topic_messages(bag, 'bridge_status')),
+                      key=lambda m: m.samples_accepted)
+    last = statuses[-1]
+    # The steady part: from the status after the first 2000 samples to the last one.
+    first = next(m for m in statuses if m.samples_accepted > 2000)
+    lost = last.lost - first.lost
+    span = (last.samples_accepted + last.late + last.lost) - (
+        first.samples_accepted + first.late + first.lost)
+    print(f'loss {loss:.0%}: {lost} of {span} sequence numbers lost in the steady part '
+          f'({lost / span:.1%}); whole run: lost {last.lost}, late {last.late}, accepted '
+          f'{last.samples_accepted}, dead-man events {last.deadman_events}')
+    assert 0.3 * loss <= lost / span <= 2.0 * loss + 0.01
     log = bagio.read_run(bag)
     tracking = log['t'] > log['t'][0] + 3.0  # after the start
     assert np.degrees(np.nanmax(np.abs(log['error'][tracking]))) < 2.0

@@ -103,6 +103,7 @@ for _name in ('supply', 'a', 'b'):
     DESCRIPTIONS[f'calibration.{_name}_offset'] = f'{_name} transmitter offset [Pa]'
 DEADMAN_CHECK = 0.002  # [s]
 SWITCH_INTERVAL = 2e-4  # [s] GIL hand-over between the receiver thread and the executor
+RECEIVE_BUFFER = 1 << 20  # [bytes] UDP receive buffer (Linux caps it at rmem_max)
 
 
 class BridgeNode(LifecycleNode):
@@ -179,6 +180,9 @@ class BridgeNode(LifecycleNode):
             self.get_logger().error(f'cannot open UDP port {self.local_port}: {exc}')
             return TransitionCallbackReturn.FAILURE
         sock.settimeout(0.1)
+        # Room for about a second of samples: a receiver held up by the CPU reads them
+        # late (and drops them as late) instead of the kernel dropping them unseen.
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, RECEIVE_BUFFER)
         self.sock = sock
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
