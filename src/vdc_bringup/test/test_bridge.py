@@ -473,3 +473,36 @@ def test_emulator_restart_is_detected_and_the_loop_recovers(tmp_path):
     finally:
         g.stop()
         probe.close()
+
+
+def test_a_port_in_use_stops_the_bridge_with_one_line(tmp_path):
+    import subprocess
+
+    bridge_port, target_port = ports(51)
+    taken = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    taken.bind(('', bridge_port))
+    try:
+        cmd = graph.node_command('bridge', {'local_port': bridge_port,
+                                            'target_port': target_port})
+        result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    finally:
+        taken.close()
+    output = result.stdout + result.stderr
+    assert result.returncode == 3, output
+    assert f'cannot open UDP port {bridge_port}' in output and 'Traceback' not in output
+
+
+@pytest.mark.parametrize('override, words', [
+    ('calibration.counts_per_rev:=0', 'calibration.counts_per_rev'),
+    ('calibration.a_scale:=-1.0', 'calibration.a_scale'),
+    ('safety.command_timeout:=0.0', 'safety.command_timeout'),
+    ('mode:=fast', 'mode'),
+])
+def test_bad_bridge_parameter_stops_it_with_a_clear_message(override, words):
+    import subprocess
+
+    cmd = graph.node_command('bridge') + ['-p', override]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    output = result.stdout + result.stderr
+    assert result.returncode == 2, output
+    assert words in output and 'Traceback' not in output

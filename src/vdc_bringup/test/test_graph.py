@@ -32,7 +32,8 @@ def run_graph(tmp: Path, law: str, name: str, **kwargs: object) -> Path:
         assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
     finally:
         codes = g.stop()
-    assert all(code == 0 for code in codes.values()), codes
+    assert all(code == 0 for code in codes.values()), (codes, {
+        name: g.tail(name, 40) for name, code in codes.items() if code != 0})
     return bag
 
 

@@ -102,7 +102,11 @@ class Graph:
         raise GraphError(f'{name} did not finish within {timeout:g} s:\n' + self.tail(name))
 
     def stop(self, timeout: float = 10.0) -> dict[str, int]:
-        """SIGINT every running process (like Ctrl-C), then wait; SIGKILL stragglers."""
+        """SIGINT every running process (like Ctrl-C), then wait; SIGKILL stragglers.
+
+        A straggler first gets SIGUSR1, on which the suite's nodes dump every thread's
+        stack to their log (``run_node``), so the log says where it hung.
+        """
         for proc in self.processes.values():
             if proc.poll() is None:
                 proc.send_signal(signal.SIGINT)
@@ -112,6 +116,8 @@ class Graph:
             try:
                 codes[name] = proc.wait(timeout=max(0.1, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGUSR1)
+                time.sleep(0.5)
                 proc.kill()
                 codes[name] = proc.wait()
         return codes

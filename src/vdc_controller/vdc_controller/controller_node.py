@@ -112,8 +112,13 @@ class ControllerNode(Node):
         self.held_periods = 0
         self.range_flags = Fault.NONE
         self.last_wall: float | None = None
-        self.watchdog = self.create_timer(self.supervisor.config.check_period, self.on_watchdog)
-        self.create_timer(1.0, self.on_summary, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # The check runs on the steady clock and reads the node's clock: in lock-step the
+        # ages are simulated time (a paused simulation makes nothing stale), and no timer
+        # depends on /clock.
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.watchdog = self.create_timer(self.supervisor.config.check_period, self.on_watchdog,
+                                          clock=self.steady)
+        self.create_timer(1.0, self.on_summary, clock=self.steady)
         validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(f'law {self.law} ({placement} backlash inverse), {self.mode}')
 
@@ -129,7 +134,8 @@ class ControllerNode(Node):
         presets.retune(self.controller, self.law, flat)
         if supervisor.check_period != self.supervisor.config.check_period:
             self.destroy_timer(self.watchdog)
-            self.watchdog = self.create_timer(supervisor.check_period, self.on_watchdog)
+            self.watchdog = self.create_timer(supervisor.check_period, self.on_watchdog,
+                                              clock=self.steady)
         self.supervisor.config = supervisor
 
     # --------------------------------------------------------------- callbacks

@@ -166,8 +166,11 @@ class BridgeNode(LifecycleNode):
         self.get_logger().info(
             f'{self.mode} bridge, target {self.target[0]}:{self.target[1]}, samples on '
             f'{self.local_port}')
+        self.open_error = ''
         if bool(values['autostart']):
-            self.trigger_configure()
+            if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                # One line and exit code 3 (run_node), like any file or port we cannot open.
+                raise OSError(f'cannot open UDP port {self.local_port}: {self.open_error}')
             self.trigger_activate()
 
     # ---------------------------------------------------------------- lifecycle
@@ -177,6 +180,7 @@ class BridgeNode(LifecycleNode):
             sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
             sock.bind(('', self.local_port))
         except OSError as exc:
+            self.open_error = exc.strerror or str(exc)
             self.get_logger().error(f'cannot open UDP port {self.local_port}: {exc}')
             return TransitionCallbackReturn.FAILURE
         sock.settimeout(0.1)

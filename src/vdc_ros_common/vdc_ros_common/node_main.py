@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import faulthandler
+import signal
 import sys
 from collections.abc import Callable, Sequence
 
@@ -36,6 +38,9 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     may end its own run by calling ``rclpy.try_shutdown()``, and report a fault in that run
     by setting its ``exit_code`` attribute (exit code 1).
     """
+    # A process that does not stop on SIGINT gets SIGUSR1 before SIGKILL (graph.Graph.stop):
+    # every thread's stack then goes to stderr, so a hang leaves its cause in the log.
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
     node: Node | None = None
     name = getattr(factory, '__name__', 'node')
