@@ -20,7 +20,7 @@ if not os.environ.get('CI'):
     pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
 
 from vdc_bringup import bagio, graph  # noqa: E402
-from vdc_bringup.probe_node import Probe, Stream  # noqa: E402
+from vdc_bringup.probe_node import Probe, Stream, status_values  # noqa: E402
 from vdc_hardware_bridge.calibration import Calibration  # noqa: E402
 from vdc_hardware_bridge.protocol import (  # noqa: E402
     TARGET_DEADMAN,
@@ -195,15 +195,8 @@ def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, co
     print(f'{label}: fault sample -> 0 V datagram {(zero - t0) * 1e3:.1f} ms')
     assert zero - t0 <= 0.002 + SLACK
     assert status[-1].faults != 0
-    client = probe.node.create_client(Trigger, '/hardware_bridge/clear_fault')
-    assert client.wait_for_service(timeout_sec=10.0)
-
     def clear() -> Trigger.Response:
-        future = client.call_async(Trigger.Request())
-        deadline = time.monotonic() + 10.0
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return future.result()
+        return probe.call(Trigger, '/hardware_bridge/clear_fault', Trigger.Request())
 
     refused = clear()  # the cause is still there
     assert not refused.success
@@ -254,8 +247,7 @@ def test_target_restart_is_detected_and_followed(bridge_alone):
     samples.stop()
     assert status[-1].target_restarts == 1 and status[-1].target_session == 0x5678
     assert any(m.counts == 2000 for _, m in probe.rx['encoder'].since(t0))  # followed
-    hit = probe.rx['diagnostics'].first(
-        t0, lambda a: a.status and 'target restarted' in a.status[0].message, 1.0)
+    hit = probe.diagnostic(t0, 'hardware_bridge', 'target restarted', 1.0)
     assert hit is not None
 
 
@@ -267,15 +259,9 @@ def test_lifecycle_deactivate_zeroes_and_activate_resumes(bridge_alone):
     samples = stream_samples(target)
     volts = [2.0]
     commands = stream_commands(probe, volts)
-    client = probe.node.create_client(ChangeState, '/hardware_bridge/change_state')
-    assert client.wait_for_service(timeout_sec=10.0)
-
     def change(transition: int) -> bool:
-        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
-        deadline = time.monotonic() + 10.0
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return future.result().success
+        request = ChangeState.Request(transition=Transition(id=transition))
+        return probe.call(ChangeState, '/hardware_bridge/change_state', request).success
 
     time.sleep(0.3)
     t0 = time.monotonic()
@@ -421,11 +407,9 @@ def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
         g.processes['controller'].send_signal(signal.SIGKILL)
         t_kill = time.monotonic()
         g.processes['controller'].wait(timeout=5.0)
-        hit = probe.rx['diagnostics'].first(
-            t_kill - 0.05, lambda a: a.status and a.status[0].name.endswith('hardware_bridge')
-            and 'dead-man' in a.status[0].message, 3.0)
+        hit = probe.diagnostic(t_kill - 0.05, 'hardware_bridge', 'dead-man', 3.0)
         assert hit is not None
-        age = float({kv.key: kv.value for kv in hit[1].status[0].values}['command age [s]'])
+        age = float(status_values(hit[1])['command age [s]'])
         time.sleep(0.3)
         print(f'controller SIGKILL: bridge 0 V at command age {age * 1e3:.1f} ms; target '
               f'applies {status[-1].applied_voltage} V, its dead-man {status[-1].target_deadman}')
@@ -457,8 +441,7 @@ def test_emulator_restart_is_detected_and_the_loop_recovers(tmp_path):
         t0 = time.monotonic()
         g.start('emulator', graph.emulator_command('realtime', 60.0, bridge_port, target_port),
                 tmp_path / 'logs2')
-        hit = probe.rx['diagnostics'].first(
-            t0, lambda a: a.status and 'target restarted' in a.status[0].message, 30.0)
+        hit = probe.diagnostic(t0, 'hardware_bridge', 'target restarted', 30.0)
         assert hit is not None, g.tail('bridge')
         accepted = status[-1].samples_accepted
         time.sleep(1.0)

@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from vdc_bringup import bagio, graph, recover
-from vdc_bringup.probe_node import Probe, Stream
+from vdc_bringup.probe_node import Probe, Stream, status_values
 
 STALE_TIMEOUT = 0.02  # [s] controller supervisor.stale_timeout and plant sim.command_timeout
 CHECK_PERIOD = 0.002  # [s] controller supervisor.check_period
@@ -70,19 +70,6 @@ class FaultResult:
     lost: str
     passed: bool
     detail: str = ''
-
-
-def status_values(array: Any) -> dict[str, str]:
-    """Key/value pairs of the first status of a DiagnosticArray."""
-    return {kv.key: kv.value for kv in array.status[0].values} if array.status else {}
-
-
-def diag_from(probe: Probe, t0: float, node: str, words: str, timeout: float = 3.0
-              ) -> tuple[float, Any] | None:
-    """First /diagnostics status of ``node`` after ``t0`` whose message contains ``words``."""
-    return probe.rx['diagnostics'].first(
-        t0, lambda a: bool(a.status) and a.status[0].name.endswith(node)
-        and words in a.status[0].message, timeout)
 
 
 def ms(seconds: float | None) -> str:
@@ -169,8 +156,6 @@ class RigStream:
         self.last_sent['reference'] = time.monotonic()
 
 
-def _statuses(probe: Probe, t0: float, t1: float) -> list[Any]:
-    return [m for t, m in probe.rx['controller_status'].since(t0) if t <= t1]
 
 
 def controller_faults(tmp: Path) -> list[FaultResult]:
@@ -266,7 +251,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
             t0 = time.monotonic()
             setup()
             hit = status.first(t0, lambda m, b=bit: bool(m.faults & b))
-            diag = diag_from(probe, t0, 'vdc_controller', 'out of range')
+            diag = probe.diagnostic(t0, 'vdc_controller', 'out of range')
             time.sleep(0.2)
             restore()
             reaction = None if hit is None else hit[0] - t0
@@ -381,18 +366,18 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
         if probe.rx['encoder'].first(time.monotonic(), lambda m: True, 20.0) is None:
             raise graph.GraphError('plant sent no sample:\n' + g.tail('plant'))
         stream = Stream(send)
-        if diag_from(probe, 0.0, 'hydraulic_plant_sim', 'valid commands again', 10.0) is None:
+        if probe.diagnostic(0.0, 'hydraulic_plant_sim', 'valid commands again', 10.0) is None:
             raise graph.GraphError('plant did not take the commands:\n' + g.tail('plant'))
         time.sleep(0.3)
         for label, value in (('NaN command', math.nan), ('+inf command', math.inf),
                              ('50 V command (limit 10 V)', 50.0)):
             t0 = time.monotonic()
             state['voltage'] = value
-            hit = diag_from(probe, t0, 'hydraulic_plant_sim', 'rejected command')
+            hit = probe.diagnostic(t0, 'hydraulic_plant_sim', 'rejected command')
             time.sleep(0.05)
             state['voltage'] = 1.0
             time.sleep(0.2)
-            summary = diag_from(probe, time.monotonic(), 'hydraulic_plant_sim', '', 2.5)
+            summary = probe.diagnostic(time.monotonic(), 'hydraulic_plant_sim', '', 2.5)
             applied = float(status_values(summary[1]).get('applied voltage [V]', 'nan')) \
                 if summary else math.nan
             reaction = None if hit is None else hit[0] - t0
@@ -406,7 +391,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
         state['on'] = False
         time.sleep(0.002)
         t_last = state['last']
-        hit = diag_from(probe, t_last, 'hydraulic_plant_sim', 'dead-man')
+        hit = probe.diagnostic(t_last, 'hydraulic_plant_sim', 'dead-man')
         age = float(status_values(hit[1]).get('command age [s]', 'nan')) if hit else None
         reaction = None if hit is None else hit[0] - t_last
         rows.append(FaultResult(
@@ -434,7 +419,7 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
         t_kill = time.monotonic()
         g.processes['controller'].wait(timeout=5.0)
         last = probe.rx['valve_command'].last()[0]
-        hit = diag_from(probe, last, 'hydraulic_plant_sim', 'dead-man')
+        hit = probe.diagnostic(last, 'hydraulic_plant_sim', 'dead-man')
         age = float(status_values(hit[1]).get('command age [s]', 'nan')) if hit else None
         return [FaultResult(
             'controller process SIGKILLed mid-run', 'plant_sim',
@@ -493,7 +478,7 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
         if start is None:
             raise graph.GraphError('no reference:\n' + g.tail('trajectory'))
         hit = probe.rx['reference'].first(0.0, lambda m: m.limited != 0, 15.0)
-        diag = None if hit is None else diag_from(probe, hit[0], 'trajectory_gen', 'clipped',
+        diag = None if hit is None else probe.diagnostic(hit[0], 'trajectory_gen', 'clipped',
                                                   3.0)
         refs = [m for _, m in probe.rx['reference'].since(0.0)]
     finally:
@@ -553,10 +538,6 @@ def _wait_log(g: graph.Graph, name: str, words: str, timeout: float) -> None:
         time.sleep(0.05)
 
 
-def _wait_file(path: Path, timeout: float) -> None:
-    deadline = time.monotonic() + timeout
-    while not path.exists() and time.monotonic() < deadline:
-        time.sleep(0.05)
 
 
 def recorder_faults(tmp: Path) -> list[FaultResult]:

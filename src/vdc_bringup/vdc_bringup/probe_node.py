@@ -170,24 +170,40 @@ class Probe:
             raise ProbeError(f'no command for tick {k}')
         return hit[1]
 
-    def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 10.0
-                       ) -> list[Any]:
-        """Call ``<node>/set_parameters`` (like ``ros2 param set``); the results."""
-        client = self.node.create_client(SetParameters, f'{node}/set_parameters')
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 10.0) -> Any:
+        """Call the service ``name`` and wait for its response (the executor thread spins).
+
+        Raises:
+            ProbeError: if the service is not there or does not answer within ``timeout``.
+        """
+        client = self.node.create_client(srv_type, name)
         try:
             if not client.wait_for_service(timeout_sec=timeout):
-                raise ProbeError(f'{node}/set_parameters not available')
-            request = SetParameters.Request(parameters=[
-                Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+                raise ProbeError(f'{name} not available')
             future = client.call_async(request)
             deadline = time.monotonic() + timeout
             while not future.done():
                 if time.monotonic() > deadline:
-                    raise ProbeError(f'{node}/set_parameters did not answer')
+                    raise ProbeError(f'{name} did not answer')
                 time.sleep(0.01)
-            return list(future.result().results)
+            return future.result()
         finally:
             self.node.destroy_client(client)
+
+    def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 10.0
+                       ) -> list[Any]:
+        """Call ``<node>/set_parameters`` (like ``ros2 param set``); the results."""
+        request = SetParameters.Request(parameters=[
+            Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+        return list(self.call(SetParameters, f'{node}/set_parameters', request,
+                              timeout).results)
+
+    def diagnostic(self, t0: float, node: str, words: str, timeout: float = 3.0
+                   ) -> tuple[float, Any] | None:
+        """First /diagnostics status of ``node`` after ``t0`` whose message has ``words``."""
+        return self.rx['diagnostics'].first(
+            t0, lambda a: bool(a.status) and a.status[0].name.endswith(node)
+            and words in a.status[0].message, timeout)
 
     def close(self) -> None:
         """Shut the probe's context down."""
@@ -195,6 +211,11 @@ class Probe:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
         self.thread.join(timeout=2.0)
+
+
+def status_values(array: DiagnosticArray) -> dict[str, str]:
+    """Key/value pairs of the first status of a DiagnosticArray."""
+    return {kv.key: kv.value for kv in array.status[0].values} if array.status else {}
 
 
 class Stream:

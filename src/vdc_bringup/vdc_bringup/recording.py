@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import struct
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 NS_PER_S = 1_000_000_000
 CDR_HEADER = 4  # encapsulation kind (2 bytes) + options (2 bytes)
@@ -87,7 +87,6 @@ class TopicStats:
     last: int | None = None
     gaps: int = 0
     repeated: int = 0
-    _previous: int | None = field(default=None, repr=False)
 
     def add(self, data: bytes | memoryview) -> None:
         """Account one received message (its stamp only matters if the rate is known)."""
@@ -98,13 +97,12 @@ class TopicStats:
             stamp = cdr_stamp(data)
         except ValueError:
             return
-        previous = self._previous
-        if previous is not None:
-            if stamp <= previous:
+        newest = self.last  # the highest stamp before this one
+        if newest is not None:
+            if stamp <= newest:
                 self.repeated += 1
-            elif stamp - previous > 1.5 * NS_PER_S / self.rate:
+            elif stamp - newest > 1.5 * NS_PER_S / self.rate:
                 self.gaps += 1
-        self._previous = max(stamp, previous) if previous is not None else stamp
         self.first = stamp if self.first is None else min(self.first, stamp)
         self.last = stamp if self.last is None else max(self.last, stamp)
 

@@ -313,8 +313,8 @@ class BridgeNode(LifecycleNode):
             return
         if self.filter.best_delay is not None:
             self.link_delay = (received - h.time_us * 1e-6) - self.filter.best_delay
-        angle = self.calibration.angle(msg.counts)
-        p_s, p_a, p_b = self.calibration.pressures(msg.p_supply, msg.p_a, msg.p_b)
+        angle, pressures = self.to_si(msg)
+        p_s = pressures[0]
         with self.lock:
             new = self.guard.on_sample(angle, p_s)
             self.last_sample, self.last_angle, self.last_supply = msg, angle, p_s
@@ -326,10 +326,14 @@ class BridgeNode(LifecycleNode):
             self.diagnostics.publish(diagnostics.ERROR, text, self.counters())
         if self.mode == 'lockstep':
             self.pending = msg
-            if self.ready:
-                self.publish_sample(msg, angle, (p_s, p_a, p_b))
-            return
-        self.publish_sample(msg, angle, (p_s, p_a, p_b))
+            if not self.ready:
+                return  # on_start_check publishes it once the graph is there
+        self.publish_sample(msg, angle, pressures)
+
+    def to_si(self, msg: Sample) -> tuple[float, tuple[float, float, float]]:
+        """Shaft angle [rad] and (p_s, p_A, p_B) [Pa] of a sample (calibration)."""
+        return (self.calibration.angle(msg.counts),
+                self.calibration.pressures(msg.p_supply, msg.p_a, msg.p_b))
 
     def publish_sample(self, msg: Sample, angle: float, p: tuple[float, float, float]) -> None:
         """Encoder and pressure messages of one sample (and /clock in lock-step)."""
@@ -388,9 +392,7 @@ class BridgeNode(LifecycleNode):
         self.get_logger().info('graph ready, following the lock-step target')
         pending = self.pending
         if pending is not None:
-            angle = self.calibration.angle(pending.counts)
-            self.publish_sample(pending, angle, self.calibration.pressures(
-                pending.p_supply, pending.p_a, pending.p_b))
+            self.publish_sample(pending, *self.to_si(pending))
 
     def on_deadman_check(self) -> None:
         """Every 2 ms: 0 V to the target while no valid command is fresh (real time)."""

@@ -91,14 +91,18 @@ class ValveGuard:
         self._since = now
         return True
 
+    def conditions(self, angle: float, supply: float) -> Latch:
+        """The fault conditions a sample [rad, Pa] shows (latched or not)."""
+        found = Latch.NONE
+        if not supply <= self.limits.supply_pressure_max:
+            found |= Latch.SUPPLY_OVERPRESSURE
+        if not self.limits.angle_min <= angle <= self.limits.angle_max:
+            found |= Latch.ANGLE_LIMIT
+        return found
+
     def on_sample(self, angle: float, supply: float) -> Latch:
         """Check a sample [rad, Pa]; the faults it latched now (NONE if none)."""
-        new = Latch.NONE
-        if not supply <= self.limits.supply_pressure_max:
-            new |= Latch.SUPPLY_OVERPRESSURE
-        if not self.limits.angle_min <= angle <= self.limits.angle_max:
-            new |= Latch.ANGLE_LIMIT
-        new &= ~self.latched
+        new = self.conditions(angle, supply) & ~self.latched
         self.latched |= new
         return new
 
@@ -106,11 +110,7 @@ class ValveGuard:
         """Clear the latched faults if their conditions are gone (the last sample's values)."""
         if not self.latched:
             return True, 'no fault latched'
-        still = Latch.NONE
-        if not supply <= self.limits.supply_pressure_max:
-            still |= Latch.SUPPLY_OVERPRESSURE
-        if not self.limits.angle_min <= angle <= self.limits.angle_max:
-            still |= Latch.ANGLE_LIMIT
+        still = self.conditions(angle, supply)
         if still:
             return False, f'not cleared: {still.name} still present'
         cleared = self.latched
