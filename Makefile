@@ -4,7 +4,7 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-SRC := src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_bringup:src/vdc_hardware_bridge
+SRC := src/vdc_common:src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_hardware_bridge:src/vdc_experiments:src/vdc_bags:src/vdc_bringup:src/vdc_testing
 RUN := PYTHONPATH=$(SRC) $(PY)
 DURATION ?= 120
 TARGET ?= sim
@@ -35,15 +35,15 @@ demo: ros
 
 ## The thesis experiment offline: every controller on the thesis sine, table + plots.
 offline: setup
-	$(RUN) -m vdc_bringup.offline --duration $(DURATION) --out $(OUT)
+	$(RUN) -m vdc_experiments.offline --duration $(DURATION) --out $(OUT)
 
 ## Analyse recorded runs: make analyze BAGS="bags/x/pid bags/x/vdc_bsi" OUT=results/report
 analyze: setup
-	$(RUN) -m vdc_bringup.analyze $(BAGS) --out $(if $(filter command line,$(origin OUT)),$(OUT),results/report)
+	$(RUN) -m vdc_experiments.analyze $(BAGS) --out $(if $(filter command line,$(origin OUT)),$(OUT),results/report)
 
 ## Ziegler-Nichols ultimate-gain experiment on the plant model.
 zn: setup
-	$(RUN) -m vdc_bringup.zn
+	$(RUN) -m vdc_experiments.zn
 
 ## All tests, lint included, the node graph over real DDS among them.
 test: ros
@@ -51,11 +51,11 @@ test: ros
 
 ## Inject every fault into the real nodes; print the table and rewrite it in README.md.
 faults: ros
-	tools/rosenv $(PY) -m vdc_bringup.faults --readme README.md
+	tools/rosenv $(PY) -m vdc_testing.faults --readme README.md
 
 ## The tests that need no ROS (core modules).
 test-core: setup
-	$(RUN) -m pytest -m 'not ros'
+	VDC_CORE_ONLY=1 $(RUN) -m pytest -m 'not ros'
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -3,7 +3,7 @@
 The bag is the offline experiment's vdc_bsi run written as a lock-step bag (six topics,
 720 000 messages). Both passes read it from the page cache in the same run: the baseline
 deserialises every message with ``rosbags.highlevel.AnyReader``; the analysis reads the
-three topics it needs and computes every metric of ``vdc_bringup.analyze``.
+three topics it needs and computes every metric of ``vdc_experiments.analyze``.
 """
 
 import sys
@@ -13,8 +13,9 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
-from vdc_bringup import analyze, bagio, closed_loop, config, synthetic
+from vdc_bags import bagio, synthetic
 from vdc_controller.presets import make_controller
+from vdc_experiments import analyze, closed_loop, config
 
 DURATION = 120.0
 

@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from vdc_bringup import graph
-from vdc_bringup.probe_node import Probe, Stream
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import Command, decode, encode_sample
 from vdc_interfaces.msg import Encoder, ValveCommand
+from vdc_testing.probe_node import Probe, Stream
 
 DURATION = 10.0
 RATE = 500.0  # [Hz] each direction

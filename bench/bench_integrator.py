@@ -1,9 +1,10 @@
 """Fixed-step RK4 kernel against scipy's solve_ivp at equal accuracy, same run.
 
-Reference: Radau with rtol = 1e-10 on the reference scenario (hydraulic_plant_sim.reference,
-0.3 s of a sampled two-tone valve command with backlash crossings). The RK4 kernel's error
-on the shaft angle and velocity is measured; then for Radau and LSODA the loosest rtol whose
-errors are no larger is found, and both are timed on the same scenario.
+Reference: Radau with rtol = 1e-10 on the integrator check scenario
+(hydraulic_plant_sim.integrator_scenario, 0.3 s of a sampled two-tone valve command with
+backlash crossings). The RK4 kernel's error on the shaft angle and velocity is measured;
+then for Radau and LSODA the loosest rtol whose errors are no larger is found, and both are
+timed on the same scenario.
 """
 
 import os
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from hydraulic_plant_sim import PlantParams, model
-from hydraulic_plant_sim import reference as ref
+from hydraulic_plant_sim import integrator_scenario as ref
 from hydraulic_plant_sim._jit import JIT_ENABLED
 
 DURATION = 0.3
@@ -45,7 +46,8 @@ def main() -> int:
           f'omega err {err_fixed[model.S_W]:.2e} deg/s, p_A err {err_fixed[0]:.2e} bar')
     if JIT_ENABLED:
         # The same kernels run as plain Python in a fresh process (numba disabled).
-        code = ('import time; from hydraulic_plant_sim import PlantParams, reference as r; '
+        code = ('import time; from hydraulic_plant_sim import PlantParams; '
+                'from hydraulic_plant_sim import integrator_scenario as r; '
                 f'p = PlantParams(); t = time.perf_counter(); r.run_fixed_step(p, {DURATION}); '
                 'print(time.perf_counter() - t)')
         env = {**os.environ, 'HYDRAULIC_SIM_NO_JIT': '1'}

@@ -7,7 +7,7 @@ processes (how ``make offline`` runs) and for one, measured side by side in this
 import sys
 import time
 
-from vdc_bringup import offline
+from vdc_experiments import offline
 
 DURATION = 120.0
 GOAL = 50.0

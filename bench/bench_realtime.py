@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from vdc_bringup import bagio, graph
+from vdc_bags import bagio
+from vdc_bringup import graph
 
 DURATION = 20.0
 

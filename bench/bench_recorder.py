@@ -15,7 +15,8 @@ import textwrap
 import time
 from pathlib import Path
 
-from vdc_bringup import bagio, graph
+from vdc_bags import bagio
+from vdc_bringup import graph
 
 N = 20000
 PUBLISHER = textwrap.dedent("""
@@ -65,7 +66,7 @@ def writers(tmp: Path) -> tuple[float, float]:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-    from vdc_bringup.recorder_node import msg_definition
+    from vdc_bags.recorder_node import msg_definition
     from vdc_interfaces.msg import ControllerStatus
 
     msgtype = 'vdc_interfaces/msg/ControllerStatus'

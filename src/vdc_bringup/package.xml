@@ -3,7 +3,7 @@
 <package format="3">
   <name>vdc_bringup</name>
   <version>0.1.0</version>
-  <description>Experiments that wire the plant, controllers and trajectories together: the offline thesis experiment.</description>
+  <description>Bring-up of the node graph: the launch file (ros2 launch), the graph launcher for installs without ros2 launch, the shared parameter files, and the demo (the thesis experiment on the node graph, recorded to bags, with a results table).</description>
   <maintainer email="maintainers@hydraulic-vdc.org">Hydraulic VDC maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -11,6 +11,9 @@
     <exec_depend>vdc_controller</exec_depend>
     <exec_depend>trajectory_gen</exec_depend>
     <exec_depend>vdc_hardware_bridge</exec_depend>
+    <exec_depend>vdc_bags</exec_depend>
+    <exec_depend>vdc_experiments</exec_depend>
+    <exec_depend>vdc_common</exec_depend>
     <exec_depend>python3-matplotlib</exec_depend>
 
     <exec_depend>rclpy</exec_depend>

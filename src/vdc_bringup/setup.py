@@ -19,18 +19,12 @@ setup(
     maintainer='Hydraulic VDC maintainers',
     maintainer_email='maintainers@hydraulic-vdc.org',
     description=(
-        'Experiments that wire the plant, controllers and trajectories '
-        'together: the offline thesis experiment.'
+        'Bring-up of the node graph: the launch file, the graph launcher and the demo '
+        '(the thesis experiment on the node graph, recorded to bags).'
     ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'recorder = vdc_bringup.recorder_node:main',
-        'replay = vdc_bringup.replay_node:main',
-        'bag_recover = vdc_bringup.recover:main',
-        'analyze = vdc_bringup.analyze:main',
         'demo = vdc_bringup.demo:main',
-        'offline = vdc_bringup.offline:main',
-        'zn = vdc_bringup.zn:main',
     ]},
 )

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hydraulic_plant_sim import HydraulicPlant, PlantParams, model
-from hydraulic_plant_sim import reference as ref
+from hydraulic_plant_sim import integrator_scenario as ref
 from hydraulic_plant_sim._jit import JIT_ENABLED, python_version
 
 DEG = math.pi / 180.0
@@ -139,7 +139,7 @@ def test_backlash_gap_is_crossed_without_moving_the_shaft(params):
 
 
 def test_integrator_matches_solve_ivp_radau(params):
-    # Reference scenario (hydraulic_plant_sim.reference), 0.3 s, Radau rtol 1e-10.
+    # Reference scenario (hydraulic_plant_sim.integrator_scenario), 0.3 s, Radau rtol 1e-10.
     fixed = ref.run_fixed_step(params, 0.3)
     tight = ref.run_solve_ivp(params, 0.3, method='Radau', rtol=1e-10, atol_scale=1e-10)
     err = ref.scaled_max_error(fixed, tight)

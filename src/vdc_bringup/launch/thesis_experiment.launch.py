@@ -58,7 +58,7 @@ def generate_launch_description() -> LaunchDescription:
     ]
     nodes = GroupAction([
         PushRosNamespace(LaunchConfiguration('namespace')),
-        Node(package='vdc_bringup', executable='recorder', name='recorder',
+        Node(package='vdc_bags', executable='recorder', name='recorder',
              parameters=[{'output': LaunchConfiguration('bag')}, sim_time],
              condition=IfCondition(LaunchConfiguration('record'))),
         Node(package='vdc_controller', executable='vdc_controller', name='vdc_controller',

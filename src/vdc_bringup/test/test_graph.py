@@ -15,8 +15,10 @@ if not os.environ.get('CI'):
     # Outside CI, a checkout without ROS skips these; in CI a missing ROS is a failure.
     pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
 
-from vdc_bringup import bagio, closed_loop, config, graph  # noqa: E402
+from vdc_bags import bagio  # noqa: E402
+from vdc_bringup import graph  # noqa: E402
 from vdc_controller.presets import make_controller  # noqa: E402
+from vdc_experiments import closed_loop, config  # noqa: E402
 
 pytestmark = pytest.mark.ros
 DURATION = 2.0

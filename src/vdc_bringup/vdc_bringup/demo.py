@@ -26,7 +26,9 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from vdc_bringup import bagio, graph, offline
+from vdc_bags import bagio
+from vdc_bringup import graph
+from vdc_experiments import offline
 
 LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
 

@@ -16,14 +16,14 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from vdc_bringup import config
+from vdc_experiments import config
 
 NODES = {
     'plant': ('hydraulic_plant_sim', 'plant_sim', 'plant.yaml'),
     'trajectory': ('trajectory_gen', 'trajectory_gen', 'trajectory.yaml'),
     'controller': ('vdc_controller', 'vdc_controller', 'controller.yaml'),
-    'recorder': ('vdc_bringup', 'recorder', None),
-    'replay': ('vdc_bringup', 'replay', None),
+    'recorder': ('vdc_bags', 'recorder', None),
+    'replay': ('vdc_bags', 'replay', None),
     'bridge': ('vdc_hardware_bridge', 'hardware_bridge', 'bridge.yaml'),
     'emulator': ('vdc_hardware_bridge', 'rig_emulator', None),
 }

@@ -5,7 +5,7 @@ It takes the simulator node's place: it publishes ``encoder`` (Encoder) and ``pr
 QoS, so swapping ``plant_sim`` for ``hardware_bridge`` changes nothing else. Towards the
 target it speaks the UDP protocol of ``vdc_hardware_bridge.protocol``; calibration
 (``calibration.*``) turns raw counts into SI units, and ``safety.*`` sets the fail-safes
-of ``vdc_hardware_bridge.safety``.
+of ``vdc_common.valve_guard``.
 
 Lifecycle (like a ros2_control hardware component):
 
@@ -48,6 +48,7 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
+from vdc_common.valve_guard import SafetyLimits, ValveGuard
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import (
     FLAG_LOCKSTEP,
@@ -60,7 +61,6 @@ from vdc_hardware_bridge.protocol import (
     decode,
     encode_command,
 )
-from vdc_hardware_bridge.safety import SafetyLimits, ValveGuard
 from vdc_interfaces.msg import BridgeStatus, ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node

@@ -1,0 +1,88 @@
+"""Recording bookkeeping and bag recovery, on synthetic bags (no ROS needed)."""
+
+import struct
+
+import numpy as np
+import pytest
+
+from vdc_bags import bagio, recover, synthetic
+from vdc_bags.recording import (
+    RecordingError,
+    TopicStats,
+    cdr_stamp,
+    format_report,
+    parse_rates,
+    rate_for,
+)
+
+
+def cdr(stamp_ns: int, payload: bytes = b'\x00' * 16) -> bytes:
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return b'\x00\x01\x00\x00' + struct.pack('<iI', sec, nsec) + payload
+
+
+def test_stamp_is_read_from_the_cdr_header():
+    assert cdr_stamp(cdr(12_345_678_901)) == 12_345_678_901
+    big = b'\x00\x00\x00\x00' + struct.pack('>iI', 3, 7)
+    assert cdr_stamp(big) == 3_000_000_007
+    with pytest.raises(ValueError):
+        cdr_stamp(b'\x00\x01\x00\x00\x01')
+
+
+def test_expected_missing_gaps_and_repeats():
+    stats = TopicStats(rate=1000.0)
+    stamps = [k * 1_000_000 for k in range(1000) if not 300 <= k < 350]  # 50 lost
+    stamps += [stamps[-1], stamps[10]]  # a duplicate and a late one
+    for s in stamps:
+        stats.add(cdr(s))
+    assert stats.expected == 1000
+    assert stats.received == 952 and stats.repeated == 2
+    assert stats.missing == 50
+    assert stats.gaps == 1
+    table = format_report({'/encoder': stats, '/diagnostics': TopicStats()})
+    assert '| /encoder | 1000 | 952 | 0 | 1000 | 50 | 1 | 2 |' in table
+    assert '| /diagnostics | - | 0 | 0 | - | - | - | - |' in table
+
+
+def test_rates_parse_and_match_namespaced_topics():
+    rates = parse_rates(['/clock=1000', 'encoder=500'])
+    assert rate_for('/clock', rates) == 1000.0
+    assert rate_for('/rig1/encoder', rates) == 500.0
+    assert rate_for('/pressures', rates) is None
+    for bad in ('encoder', 'encoder=0', 'encoder=fast', '=5'):
+        with pytest.raises(RecordingError, match='expected_rates'):
+            parse_rates([bad])
+
+
+def small_log(n: int = 6000) -> dict:
+    t = np.arange(n) * 1e-3
+    keys = ('theta_d', 'omega_d', 'theta', 'u', 'u_d', 'saturated', 'theta_b1', 'theta_b2',
+            'theta_b3', 'p_a', 'p_b', 'p_s', 'omega_est')
+    return {'t': t, **{k: np.sin(t + i) for i, k in enumerate(keys)}}
+
+
+def test_recover_rebuilds_a_killed_bag(tmp_path, capsys):
+    bag = synthetic.write_run(small_log(), tmp_path / 'run')
+    complete = bagio.topic_counts(bag)
+    # What a SIGKILL leaves: no metadata.yaml, the file cut in the middle of its data.
+    (bag / 'metadata.yaml').unlink()
+    mcap = next(bag.glob('*.mcap'))
+    data = mcap.read_bytes()
+    mcap.write_bytes(data[:int(len(data) * 0.6)])
+    result = recover.recover(bag)
+    assert bagio.has_metadata(bag)
+    assert (bag / 'run.mcap.damaged').exists()
+    counts = bagio.topic_counts(bag)
+    assert counts == result.counts
+    # Whole chunks before the cut survive, nothing after it; every topic in step.
+    assert 0 < counts['/encoder'] < complete['/encoder']
+    assert set(counts) == set(complete)
+    log = bagio.read_run(bag)
+    assert np.allclose(log['theta'], np.sin(np.arange(len(log['t'])) * 1e-3 + 2))
+    assert recover.main([str(bag)]) == 0  # complete now: nothing to do
+    assert 'bag is complete' in capsys.readouterr().out
+
+
+def test_recover_refuses_an_empty_directory(tmp_path):
+    (tmp_path / 'empty').mkdir()
+    assert recover.main([str(tmp_path / 'empty')]) == 1

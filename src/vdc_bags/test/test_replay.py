@@ -1,0 +1,162 @@
+"""Replay and analysis of recorded bags, over real DDS where nodes are involved."""
+
+import json
+import math
+import os
+import shutil
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+if not os.environ.get('CI'):
+    pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
+
+from vdc_bags import bagio  # noqa: E402
+from vdc_bringup import graph  # noqa: E402
+from vdc_experiments import analyze  # noqa: E402
+
+pytestmark = pytest.mark.ros
+DURATION = 3.0  # two MCAP chunks (about 1 MiB each): one survives a cut
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp('replay')
+    bag = tmp / 'original'
+    g = graph.start_lockstep('vdc_bsi', DURATION, tmp / 'logs', bag)
+    try:
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+    finally:
+        g.stop()
+    return bag
+
+
+def replay_into_recorder(tmp: Path, bag: Path, params: dict, extra: dict | None = None
+                         ) -> tuple[Path, graph.Graph]:
+    out = tmp / 'replayed'
+    g = graph.Graph()
+    g.start('recorder', graph.node_command('recorder', {'output': str(out)}), tmp / 'logs')
+    for name, cmd in (extra or {}).items():
+        g.start(name, cmd, tmp / 'logs')
+    g.start('replay', graph.node_command('replay', {'bag': str(bag), **params}), tmp / 'logs')
+    return out, g
+
+
+def test_replay_publishes_every_message_once_in_order_with_scaled_timing(recorded, tmp_path):
+    # Half speed: the six 1 kHz topics make 3000 msg/s, within the recorder's lossless
+    # throughput (bench_recorder: about 8000 msg/s).
+    out, g = replay_into_recorder(tmp_path, recorded, {'rate': 0.5,
+                                                       'wait_for_subscribers': 1})
+    try:
+        assert g.wait('replay', timeout=120.0) == 0, g.tail('replay')
+    finally:
+        g.stop()
+    original = bagio.raw_messages(recorded)
+    replayed = bagio.raw_messages(out)
+    # /diagnostics of the replayed bag mixes the replayed reports with the new recorder's own.
+    assert len(original.pop('/diagnostics')) > 0
+    replayed.pop('/diagnostics')
+    assert original.keys() == replayed.keys()
+    for topic in original:
+        assert replayed[topic] == original[topic], topic  # each once, in order, unchanged
+    # Timing: the replayed gaps are the recorded ones divided by the rate.
+    t_orig = np.array([t for t, _ in bagio.topic_messages(recorded, 'encoder')], float)
+    t_rep = np.array([t for t, _ in bagio.topic_messages(out, 'encoder')], float)
+    span_orig = (t_orig[-1] - t_orig[0]) * 1e-9
+    span_rep = (t_rep[-1] - t_rep[0]) * 1e-9
+    assert span_rep == pytest.approx(span_orig / 0.5, rel=0.05, abs=0.02)
+
+
+def test_open_loop_rerun_reproduces_the_recorded_commands(recorded, tmp_path):
+    controller = graph.node_command('controller', {'law': 'vdc_bsi'}, use_sim_time=True)
+    out, g = replay_into_recorder(
+        tmp_path, recorded,
+        {'topics': ['/clock', '/encoder', '/pressures', '/reference'],
+         'pace_topic': 'valve_command', 'wait_for_subscribers': 2},
+        extra={'controller': controller})
+    try:
+        assert g.wait('replay', timeout=120.0) == 0, g.tail('replay')
+    finally:
+        g.stop()
+    original = bagio.raw_messages(recorded)
+    rerun = bagio.raw_messages(out)
+    assert len(original['/valve_command']) == int(DURATION / 1e-3)
+    assert rerun['/valve_command'] == original['/valve_command']
+    assert rerun['/controller_status'] == original['/controller_status']
+
+
+def test_bags_are_readable_by_mcap_ros2(recorded):
+    with warnings.catch_warnings():  # the module warns that it is deprecated
+        warnings.simplefilter('ignore', DeprecationWarning)
+        from mcap_ros2.reader import read_ros2_messages
+
+    mcap_file = next(recorded.glob('*.mcap'))
+    counts: dict[str, int] = {}
+    angles = []
+    for m in read_ros2_messages(str(mcap_file)):
+        counts[m.channel.topic] = counts.get(m.channel.topic, 0) + 1
+        if m.channel.topic == '/encoder':
+            angles.append(m.ros_msg.angle)
+    assert counts == bagio.topic_counts(recorded)
+    rosbags_angles = [msg.angle for _, msg in bagio.topic_messages(recorded, 'encoder')]
+    assert angles == rosbags_angles
+
+
+def test_analysis_round_trip_of_a_real_bag(recorded, tmp_path):
+    summary = analyze.analyze([recorded], tmp_path / 'report', quiet=True,
+                              steady_window=1.0)
+    entry = summary['original']
+    log = bagio.read_run(recorded)
+    assert entry['ticks'] == int(DURATION / 1e-3)
+    assert entry['max_abs_error_deg'] == pytest.approx(
+        float(np.max(np.abs(np.degrees(log['error'])))))
+    assert entry['peak_pressure_a_bar'] == pytest.approx(np.max(log['p_a']) / 1e5)
+    assert entry['period_s']['p50'] == pytest.approx(1e-3)  # lock-step: simulated period
+    assert len(entry['theta_b_convergence_s']) == 3
+    data = json.loads((tmp_path / 'report' / 'summary.json').read_text())
+    assert data['original']['ticks'] == entry['ticks']
+    assert (tmp_path / 'report' / 'fig_original.png').stat().st_size > 10_000
+    assert 'fig_error_comparison.png' in (tmp_path / 'report' / 'report.md').read_text()
+
+
+def test_analysis_of_a_bag_without_metadata(recorded, tmp_path):
+    broken = tmp_path / 'killed'
+    shutil.copytree(recorded, broken)
+    (broken / 'metadata.yaml').unlink()
+    # Cut the MCAP inside its last chunk, as a recorder killed mid-write would leave it:
+    # everything up to the last complete chunk must come back.
+    mcap_file = next(broken.glob('*.mcap'))
+    data = mcap_file.read_bytes()
+    mcap_file.write_bytes(data[: len(data) * 3 // 4])
+    log = bagio.read_run(broken)
+    full = bagio.read_run(recorded)
+    n = len(log['t'])
+    assert 0 < n < len(full['t'])
+    np.testing.assert_array_equal(log['u'][: n - 1], full['u'][: n - 1])
+    assert math.isfinite(analyze.run_metrics(log, 0.5)['mu_s'])
+
+
+def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
+    import time
+
+    out, g = replay_into_recorder(tmp_path, recorded, {
+        'topics': ['/encoder'], 'start_offset': 2.0, 'loop': True, 'rate': 1.0})
+    try:
+        time.sleep(6.0)  # discovery, then about two passes over the last second
+        assert g.processes['replay'].poll() is None  # looping: still running
+    finally:
+        g.stop()
+    counts = bagio.topic_counts(out)
+    # Only the selected topic, plus the /clock the replay synthesises from the bag time
+    # because /clock itself was filtered out (and the recorder's own /diagnostics).
+    assert set(counts) == {'/encoder', '/clock', '/diagnostics'}
+    stamps = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'encoder')]
+    assert min(stamps) >= 2_000_000_000 - 20_000_000  # nothing before the offset
+    # A pass ends where the stamps jump back. (It holds 1000 or 1001 messages: the offset
+    # applies to the bag's log time, which lags a stamp by 0 or 1 tick.)
+    n = next((i for i in range(1, len(stamps)) if stamps[i] < stamps[i - 1]), None)
+    assert n is not None and 990 <= n <= 1010, n  # more than one pass: it looped
+    first_pass = stamps[:n]
+    assert stamps[n:2 * n] == first_pass[: len(stamps[n:2 * n])]

@@ -1,0 +1,1 @@
+"""Bag tools: bag I/O without ROS, recorder and replay nodes, recover."""

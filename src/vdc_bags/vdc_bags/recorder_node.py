@@ -1,0 +1,268 @@
+"""ROS 2 node: record every topic of the graph to a rosbag2 directory (metadata.yaml + MCAP).
+
+Like ``ros2 bag record -a -s mcap``: it polls the graph every ``discovery_period`` seconds,
+subscribes (serialized, no deserialisation) to each new topic that matches ``include`` and
+not ``exclude``, and writes the raw CDR bytes with rosbags' writer. Message definitions come
+from rosbags' Jazzy type store, or from the ``.msg`` files the ament index points to (the
+suite's own vdc_interfaces). Ctrl-C or SIGTERM closes the bag: metadata.yaml is written and
+the MCAP summary finalised.
+
+Evidence first:
+
+* Every ``flush_period`` the open MCAP chunk is closed and flushed to disk, so a SIGKILL
+  loses at most that much; ``python -m vdc_bags.recover BAG`` rebuilds such a bag.
+* For topics with a known rate (``expected_rates``, ``topic=Hz``) the header stamps give
+  expected-versus-received counts (``vdc_bags.recording``); they are reported on
+  ``/diagnostics`` every second, printed at the end and written to
+  ``<bag>/recording_report.yaml``.
+* A bag that cannot be created (unwritable or missing parent, full disk) stops the node at
+  start-up with one line and exit code 3. A write that fails mid-run (disk full) stops the
+  recording with one line naming the error and the recover command, closes what it can
+  and exits with code 1; the rest of the graph runs on.
+
+Run: ``ros2 run vdc_bringup recorder --ros-args -p output:=bags/run1``
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from vdc_bags.recording import TopicStats, format_report, parse_rates, rate_for, report_mapping
+from vdc_ros_common import diagnostics
+from vdc_ros_common.node_main import EXIT_RUNTIME_FAULT, run_node
+from vdc_ros_common.params import ParameterError, declare_tree
+
+SUITE_RATES = ['/clock=1000', 'encoder=1000', 'pressures=1000', 'reference=1000',
+               'valve_command=1000', 'controller_status=1000']
+DEFAULTS: dict[str, Any] = {
+    'output': '',
+    'discovery_period': 0.2,
+    'flush_period': 0.5,
+    'include': '.*',
+    'exclude': '^/(rosout|parameter_events)$',
+    'expected_rates': SUITE_RATES,
+}
+DESCRIPTIONS = {
+    'output': 'bag directory to create; empty = bags/<date-time> [path]',
+    'discovery_period': 'graph polling period for new topics [s]',
+    'flush_period': 'close and flush the open MCAP chunk this often: the most a SIGKILL '
+                    'loses [s]',
+    'include': 'regular expression a topic name must match',
+    'exclude': 'regular expression of topic names to skip',
+    'expected_rates': 'topic=Hz of topics with a known rate, for expected-vs-received '
+                      'counts (header stamps)',
+}
+REPORT = 'recording_report.yaml'
+
+
+def message_class(msgtype: str) -> Any:
+    """Python class of a ROS type name such as ``std_msgs/msg/Header``."""
+    package, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.{kind}'), name)
+
+
+def msg_definition(msgtype: str) -> str:
+    """The ``.msg`` text of ``msgtype`` from its package's share directory."""
+    from ament_index_python.packages import get_package_share_directory
+
+    package, kind, name = msgtype.split('/')
+    path = Path(get_package_share_directory(package)) / kind / f'{name}.msg'
+    return path.read_text()
+
+
+class RecorderNode(Node):
+    """Records all topics, discovered as they appear."""
+
+    def __init__(self) -> None:
+        super().__init__('recorder')
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, read_only=list(DEFAULTS))
+        period = float(values['discovery_period'])
+        if not period > 0.0:
+            raise ParameterError(f'discovery_period = {period}: must be > 0')
+        flush = float(values['flush_period'])
+        if not 0.0 < flush <= 60.0:
+            raise ParameterError(f'flush_period = {flush}: must lie in (0, 60] s')
+        try:
+            self.include = re.compile(values['include'])
+            self.exclude = re.compile(values['exclude']) if values['exclude'] else None
+        except re.error as exc:
+            raise ParameterError(f'include/exclude: invalid regular expression: {exc}') from None
+        self.rates = parse_rates(values['expected_rates'])
+        output = str(values['output']) or time.strftime('bags/%Y%m%d-%H%M%S')
+        self.path = Path(output)
+        if self.path.exists():
+            raise ParameterError(f'output = {output!r}: already exists')
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        parent = next((p for p in self.path.parents if p.exists()), None)
+        if parent is not None and not parent.is_dir():
+            raise OSError(f'cannot create bag {output!r}: {str(parent)!r} is not a directory')
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+            self.writer.open()
+        except OSError as exc:
+            raise OSError(f'cannot create bag {output!r}: {exc.strerror or exc}') from None
+        self.connections: dict[str, Any] = {}
+        self.stats: dict[str, TopicStats] = {}
+        self.skipped: set[str] = set()
+        self.closed = False
+        self.failed: str | None = None
+        self.exit_code = 0
+        self.diagnostics = diagnostics.Diagnostics(self)
+        # Steady clock: with use_sim_time the ROS clock stands still until /clock runs.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(period, self.discover, clock=steady)
+        self.create_timer(flush, self.flush, clock=steady)
+        self.create_timer(1.0, self.on_summary, clock=steady)
+        self.discover()
+        self.get_logger().info(f'recording to {self.path}')
+
+    def discover(self) -> None:
+        """Subscribe to topics that appeared since the last poll."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.connections or topic in self.skipped:
+                continue
+            if not self.include.search(topic) or (self.exclude and self.exclude.search(topic)):
+                self.skipped.add(topic)
+                continue
+            msgtype = types[0]
+            try:
+                self.ensure_type(msgtype)
+                cls = message_class(msgtype)
+            except (ImportError, AttributeError, OSError, LookupError, ValueError) as exc:
+                self.get_logger().warning(f'not recording {topic} ({msgtype}): {exc}')
+                self.skipped.add(topic)
+                continue
+            try:
+                self.connections[topic] = self.writer.add_connection(
+                    topic, msgtype, typestore=self.typestore)
+            except OSError as exc:
+                self.fail(exc)
+                return
+            self.stats[topic] = TopicStats(rate=rate_for(topic, self.rates))
+            self.create_subscription(cls, topic, self.writer_for(topic), self.qos_for(topic),
+                                     raw=True)
+            self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def ensure_type(self, msgtype: str) -> None:
+        """Register ``msgtype`` (and what it uses) in the type store if it is not there."""
+        if msgtype in self.typestore.types:
+            return
+        types = get_types_from_msg(msg_definition(msgtype), msgtype)
+        self.typestore.register(types)
+
+    def qos_for(self, topic: str) -> QoSProfile:
+        """Reliable unless a publisher offers only best effort (it would not match)."""
+        reliability = ReliabilityPolicy.RELIABLE
+        for info in self.get_publishers_info_by_topic(topic):
+            if info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT:
+                reliability = ReliabilityPolicy.BEST_EFFORT
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=reliability)
+
+    def writer_for(self, topic: str) -> Any:
+        """Callback writing one topic's serialized messages with the node's clock."""
+        connection = self.connections[topic]
+        stats = self.stats[topic]
+
+        def write(data: bytes) -> None:
+            stats.add(data)
+            if self.closed or self.failed:
+                return
+            try:
+                self.writer.write(connection, self.get_clock().now().nanoseconds, data)
+            except OSError as exc:
+                self.fail(exc)
+                return
+            stats.written += 1
+
+        return write
+
+    def flush(self) -> None:
+        """Close the open MCAP chunk and flush it to disk (bounds what a SIGKILL loses).
+
+        Uses the chunk API of rosbags' MCAP storage (pinned in requirements-ros.txt); with
+        another storage the periodic flush is skipped.
+        """
+        storage = getattr(self.writer, 'storage', None)
+        chunk = getattr(storage, 'chunk', None)
+        if self.closed or self.failed or chunk is None or not chunk.msgs:
+            return
+        try:
+            storage.close_chunk()
+            storage.bio.flush()
+        except OSError as exc:
+            self.fail(exc)
+
+    def fail(self, exc: OSError) -> None:
+        """A write failed (disk full, file too large): stop recording, say so, shut down."""
+        if self.failed:
+            return
+        self.failed = f'{exc.strerror or exc} (errno {exc.errno})'
+        written = sum(s.written for s in self.stats.values())
+        text = (f'write to {self.path} failed: {self.failed}; recording stopped after '
+                f'{written} messages. Recover what was written with: '
+                f'python -m vdc_bags.recover {self.path}')
+        self.get_logger().error(text)
+        self.diagnostics.publish(diagnostics.ERROR, text, self.counters())
+        self.exit_code = EXIT_RUNTIME_FAULT
+        rclpy.try_shutdown()
+
+    def counters(self) -> dict[str, object]:
+        """Diagnostic values: per topic received/expected/missing."""
+        out: dict[str, object] = {}
+        for topic, s in sorted(self.stats.items()):
+            out[f'{topic} received [-]'] = s.received
+            if s.expected is not None:
+                out[f'{topic} expected [-]'] = s.expected
+                out[f'{topic} missing [-]'] = s.missing
+        return out
+
+    def on_summary(self) -> None:
+        """Once a second: the counts on /diagnostics (WARN when messages are missing)."""
+        missing = sum(max(0, s.missing or 0) for s in self.stats.values())
+        level = diagnostics.ERROR if self.failed else (
+            diagnostics.WARN if missing else diagnostics.OK)
+        self.diagnostics.publish(level, self.failed or (
+            f'{missing} messages missing' if missing else 'recording'), self.counters())
+
+    def close(self) -> None:
+        """Finalise the bag (metadata.yaml, MCAP summary) and report the counts."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self.writer.close()
+        except OSError as exc:
+            self.failed = self.failed or f'{exc.strerror or exc} (errno {exc.errno})'
+            print(f'[recorder] could not finalise {self.path}: {exc}; run python -m '
+                  f'vdc_bags.recover {self.path}', flush=True)
+        total = sum(s.written for s in self.stats.values())
+        try:
+            (self.path / REPORT).write_text(yaml.safe_dump(
+                {'failed': self.failed, 'topics': report_mapping(self.stats)}, sort_keys=False))
+        except OSError:
+            pass  # the table below still reaches the log
+        state = 'FAILED: ' + self.failed if self.failed else 'closed'
+        print(f'[recorder] {state} {self.path}: {total} messages\n'
+              f'{format_report(self.stats)}', flush=True)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run vdc_bringup recorder``."""
+    return run_node(RecorderNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

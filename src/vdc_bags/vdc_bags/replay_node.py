@@ -1,0 +1,188 @@
+"""ROS 2 node: replay a recorded bag on its original topics.
+
+Publishes every message of the bag (serialized, as recorded) on its topic, in recorded
+order, with the recorded timing scaled by ``rate`` (2.0 = twice as fast). ``/clock`` is
+replayed when the bag has it; otherwise, with ``publish_clock``, the node publishes the bag
+time on ``/clock`` so that sim-time nodes follow the replay.
+
+Options: ``rate``, ``loop``, ``topics`` (keep only these; empty = all), ``start_offset``
+[s into the bag], ``wait_for_subscribers`` (subscribers each topic needs before the start).
+
+Open-loop re-run of a controller (``pace_topic``): the messages are grouped by their stamp
+(header stamp, or the /clock value), and the replay sends tick k's group only after it has
+received k messages on ``pace_topic`` (the controller's ``valve_command``). A lock-step
+controller then sees exactly the recorded samples, one tick at a time, and no queue can
+overflow; its commands can be compared with the recorded ones.
+
+Run: ``ros2 run vdc_bringup replay --ros-args -p bag:=bags/run1/vdc_bsi -p rate:=2.0``
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosbags.highlevel import AnyReader
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from vdc_bags.recorder_node import message_class
+from vdc_interfaces.msg import ValveCommand
+from vdc_ros_common import topics
+from vdc_ros_common.node_main import flush_publishers, run_node
+from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.timeutil import to_time
+
+DEFAULTS: dict[str, Any] = {
+    'bag': '',
+    'rate': 1.0,
+    'loop': False,
+    'topics': [''],
+    'start_offset': 0.0,
+    'publish_clock': True,
+    'wait_for_subscribers': 1,
+    'pace_topic': '',
+}
+DESCRIPTIONS = {
+    'bag': 'rosbag2 directory to replay [path]',
+    'rate': 'playback speed factor; 0 = as fast as possible [-]',
+    'loop': 'start over at the end',
+    'topics': 'topics to replay (names as recorded); empty = all',
+    'start_offset': 'skip this much of the bag [s]',
+    'publish_clock': 'publish the bag time on /clock when the bag has no /clock',
+    'wait_for_subscribers': 'subscribers each replayed topic needs before the start',
+    'pace_topic': 'open-loop re-run: send tick k after k messages on this topic',
+}
+
+
+class ReplayNode(Node):
+    """Publishes a bag's messages with their recorded timing."""
+
+    def __init__(self) -> None:
+        super().__init__('replay')
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS)
+        self.rate = float(values['rate'])
+        if self.rate < 0.0:
+            raise ParameterError(f'rate = {self.rate}: must be >= 0')
+        offset = float(values['start_offset'])
+        if offset < 0.0:
+            raise ParameterError(f'start_offset = {offset}: must be >= 0')
+        path = Path(str(values['bag']))
+        if not (path / 'metadata.yaml').exists():
+            raise ParameterError(f'bag = {str(path)!r}: not a rosbag2 directory')
+        wanted = {t for t in values['topics'] if t}
+        self.loop = bool(values['loop'])
+        self.required = int(values['wait_for_subscribers'])
+        self.paced = bool(values['pace_topic'])
+        self.messages, types = self.load(path, wanted, offset, self.paced)
+        if not self.messages:
+            raise ParameterError(f'bag = {str(path)!r}: nothing to replay')
+        self.publishers_: dict[str, Any] = {
+            topic: self.create_publisher(message_class(msgtype), topic, topics.DATA_QOS)
+            for topic, msgtype in types.items()}
+        self.clock_pub = None
+        if bool(values['publish_clock']) and '/clock' not in types:
+            self.clock_pub = self.create_publisher(ClockMsg, '/clock', topics.DATA_QOS)
+        self.pace_count = 0
+        self.groups = 0
+        self.group_stamp: int | None = None
+        if self.paced:
+            # The paced node answers each tick with a command (vdc_interfaces/ValveCommand).
+            self.create_subscription(ValveCommand, str(values['pace_topic']), self.on_pace,
+                                     topics.DATA_QOS)
+        self.index = 0
+        self.started = False
+        self.ready_since: float | None = None
+        self.start_wall = 0.0
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.001, self.pump, clock=steady)
+        self.get_logger().info(
+            f'replaying {len(self.messages)} messages of {len(types)} topics from {path} '
+            f'at rate {self.rate:g}{" (paced)" if self.paced else ""}')
+
+    @staticmethod
+    def load(path: Path, wanted: set[str], offset: float, by_stamp: bool
+             ) -> tuple[list[tuple[str, int, bytes]], dict[str, str]]:
+        """Messages (topic, time, raw) after the offset and the replayed topics' types.
+
+        The time is the log time, or with ``by_stamp`` the message's own stamp (header
+        stamp or /clock value), and the list is then sorted by it.
+        """
+        with AnyReader([path]) as reader:
+            conns = [c for c in reader.connections if not wanted or c.topic in wanted]
+            types = {c.topic: c.msgtype for c in conns}
+            start = reader.start_time + int(offset * 1e9)
+            messages = []
+            for c, t, raw in reader.messages(connections=conns, start=start):
+                if by_stamp:
+                    msg = reader.deserialize(raw, c.msgtype)
+                    stamp = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+                    t = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+                messages.append((c.topic, t, bytes(raw)))
+        if by_stamp:
+            messages.sort(key=lambda m: m[1])
+        return messages, types
+
+    def on_pace(self, msg: Any) -> None:
+        """One answer from the paced node: the next trigger may go."""
+        del msg
+        self.pace_count += 1
+        self.pump()
+
+    def ready(self) -> bool:
+        """Every replayed topic has its subscribers."""
+        return all(self.count_subscribers(t) >= self.required for t in self.publishers_)
+
+    def pump(self) -> None:
+        """Publish every message that is due (by time, or by pace)."""
+        if not self.started:
+            now = time.monotonic()
+            if not self.ready():
+                self.ready_since = None
+                return
+            if self.ready_since is None:
+                self.ready_since = now
+            if now - self.ready_since < 0.5:
+                return  # let DDS finish matching the readers the graph already shows
+            self.started = True
+            self.start_wall = now
+        first = self.messages[0][1]
+        elapsed_ns = (time.monotonic() - self.start_wall) * 1e9 * self.rate
+        while self.index < len(self.messages):
+            topic, stamp, raw = self.messages[self.index]
+            if self.paced:
+                if stamp != self.group_stamp:
+                    if self.pace_count < self.groups:
+                        break  # tick k waits for the answers to ticks 0..k-1
+                    self.group_stamp = stamp
+                    self.groups += 1
+            elif self.rate > 0.0 and stamp - first > elapsed_ns:
+                break
+            if self.clock_pub is not None:
+                self.clock_pub.publish(ClockMsg(clock=to_time(stamp)))
+            self.publishers_[topic].publish(raw)
+            self.index += 1
+        if self.index >= len(self.messages):
+            self.finished()
+
+    def finished(self) -> None:
+        """End of the bag: loop or stop."""
+        if self.loop:
+            self.index = 0
+            self.start_wall = time.monotonic()
+            return
+        self.get_logger().info(f'replay complete: {self.index} messages')
+        flush_publishers(self)
+        rclpy.try_shutdown()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``ros2 run vdc_bringup replay``."""
+    return run_node(ReplayNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,1 @@
+"""Pure building blocks (no ROS): units, modes, valve guard, start gate."""

@@ -1,0 +1,1 @@
+"""Experiments without ROS: closed loop, offline, Z-N, metrics, analysis."""

@@ -1,0 +1,492 @@
+"""The hardware bridge over real UDP on loopback and real DDS, against the target emulator.
+
+A ``FakeTarget`` in this process plays the I/O board where a test needs to craft datagrams
+(malformed, duplicated, reordered, late, a restart, an over-pressure) or to time what the
+bridge sends; the real emulator process plays it everywhere else.
+"""
+
+import itertools
+import math
+import os
+import signal
+import socket
+import threading
+import time
+
+import numpy as np
+import pytest
+
+if not os.environ.get('CI'):
+    pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
+
+from vdc_bags import bagio  # noqa: E402
+from vdc_bringup import graph  # noqa: E402
+from vdc_hardware_bridge.calibration import Calibration  # noqa: E402
+from vdc_hardware_bridge.protocol import (  # noqa: E402
+    TARGET_DEADMAN,
+    Command,
+    Sample,
+    decode,
+    encode_command,
+    encode_sample,
+)
+from vdc_testing.probe_node import Probe, Stream, status_values  # noqa: E402
+
+pytestmark = pytest.mark.ros
+CAL = Calibration()
+DEADMAN = 0.020  # [s] safety.command_timeout and the emulator's
+SLACK = 0.015  # [s] scheduling delay allowed to a Python process on a loaded 2-core machine
+GOOD_CODES = CAL.pressure_codes(100e5, 45e5, 35e5)
+_OFFSETS = itertools.count()
+COUNTS_12DEG = CAL.counts(math.radians(12.0))
+
+
+def ports(offset: int) -> tuple[int, int]:
+    """A (bridge, target) port pair of this test session (parallel sessions do not clash)."""
+    base = 40000 + (os.getpid() % 500) * 10 + offset * 2
+    return base, base + 1
+
+
+class FakeTarget:
+    """The I/O board played by the test: sends SAMPLEs, records COMMANDs with their times."""
+
+    def __init__(self, bridge_port: int, port: int) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(('127.0.0.1', port))
+        self.sock.settimeout(0.05)
+        self.bridge = ('127.0.0.1', bridge_port)
+        self.session = 0x1234
+        self.seq = 0
+        self.commands: list[tuple[float, Command]] = []
+        self.lock = threading.Lock()
+        self.running = True
+        self.thread = threading.Thread(target=self._receive, daemon=True)
+        self.thread.start()
+
+    def _receive(self) -> None:
+        while self.running:
+            try:
+                data, _ = self.sock.recvfrom(256)
+            except (TimeoutError, OSError):
+                continue
+            msg = decode(data)
+            with self.lock:
+                self.commands.append((time.monotonic(), msg))
+
+    def sample(self, counts: int = COUNTS_12DEG, codes: tuple = GOOD_CODES, seq: int | None = None,
+               time_us: int | None = None, raw: bytes | None = None) -> None:
+        """Send one SAMPLE (the next seq by default) or raw bytes."""
+        if raw is None:
+            seq = self.seq if seq is None else seq
+            raw = encode_sample(self.session, seq, int(time.monotonic() * 1e6)
+                                if time_us is None else time_us, counts, *codes)
+            self.seq = max(self.seq, seq + 1)
+        self.sock.sendto(raw, self.bridge)
+
+    def since(self, t0: float) -> list[tuple[float, Command]]:
+        with self.lock:
+            return [(t, c) for t, c in self.commands if t >= t0]
+
+    def close(self) -> None:
+        self.running = False
+        self.thread.join(timeout=1.0)
+        self.sock.close()
+
+
+@pytest.fixture
+def bridge_alone(tmp_path, request):
+    """A real-time bridge process in front of a FakeTarget, with a probe on its topics."""
+    offset = next(_OFFSETS) % 40
+    bridge_port, target_port = ports(offset)
+    target = FakeTarget(bridge_port, target_port)
+    probe = Probe(watch=('encoder', 'diagnostics'))
+    g = graph.Graph()
+    g.start('bridge', graph.node_command('bridge', {
+        'local_port': bridge_port, 'target_port': target_port}), tmp_path / 'logs')
+    status: list = []
+    from vdc_interfaces.msg import BridgeStatus
+
+    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    deadline = time.monotonic() + 30.0
+    while not status and time.monotonic() < deadline:
+        time.sleep(0.05)
+    probe.wait_for_subscribers('valve_command')
+    yield target, probe, status, g
+    g.stop()
+    probe.close()
+    target.close()
+
+
+def stream_samples(target: FakeTarget, **kwargs) -> Stream:
+    return Stream(lambda k: target.sample(**kwargs), 1e-3)
+
+
+def stream_commands(probe: Probe, voltage: list[float]) -> Stream:
+    return Stream(lambda k: probe.publish('valve_command', voltage=voltage[0]), 1e-3)
+
+
+def test_bridge_publishes_calibrated_samples_and_forwards_commands(bridge_alone):
+    target, probe, status, _ = bridge_alone
+    samples = stream_samples(target)
+    volts = [3.0]
+    commands = stream_commands(probe, volts)
+    time.sleep(1.0)
+    commands.stop()
+    samples.stop()
+    enc = probe.rx['encoder'].last()[1]
+    assert enc.counts == COUNTS_12DEG and enc.angle == pytest.approx(CAL.angle(COUNTS_12DEG))
+    sent = [c.voltage for _, c in target.since(0.0)]
+    assert sent.count(pytest.approx(3.0)) > 300  # forwarded, float32 exact for 3.0
+    assert status[-1].output_enabled and status[-1].samples_accepted > 500
+
+
+def test_bridge_deadman_zeroes_the_valve_within_20_ms(bridge_alone):
+    target, probe, status, _ = bridge_alone
+    samples = stream_samples(target)
+    volts = [3.0]
+    commands = stream_commands(probe, volts)
+    time.sleep(0.5)
+    commands.stop()
+    t_last = time.monotonic()  # the probe's last command left at or before this
+    time.sleep(0.2)
+    samples.stop()
+    zero = next(t for t, c in target.since(t_last) if c.voltage == 0.0)
+    reaction = zero - t_last
+    print(f'bridge dead-man: last ROS command -> 0 V datagram {reaction * 1e3:.1f} ms')
+    assert reaction <= DEADMAN + 0.002 + SLACK
+    assert all(c.voltage == 0.0 for t, c in target.since(zero))
+    assert status[-1].deadman and status[-1].deadman_events >= 1
+
+
+@pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf, 10.5, -50.0])
+def test_invalid_commands_never_reach_the_valve(bridge_alone, bad):
+    target, probe, status, _ = bridge_alone
+    samples = stream_samples(target)
+    volts = [2.0]
+    commands = stream_commands(probe, volts)
+    time.sleep(0.3)
+    t0 = time.monotonic()
+    volts[0] = bad
+    time.sleep(0.2)
+    commands.stop()
+    samples.stop()
+    after = [c.voltage for t, c in target.since(t0 + 0.01)]
+    assert after and all(v == 0.0 for v in after), after[:5]
+    time.sleep(0.2)
+    assert status[-1].commands_rejected > 50
+
+
+@pytest.mark.parametrize('label, counts, codes', [
+    ('over-pressure', COUNTS_12DEG, CAL.pressure_codes(230e5, 45e5, 35e5)),
+    ('angle limit', CAL.counts(math.radians(70.0)), GOOD_CODES),
+])
+def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, counts, codes):
+    from std_srvs.srv import Trigger
+
+    target, probe, status, _ = bridge_alone
+    state = {'counts': COUNTS_12DEG, 'codes': GOOD_CODES}
+    samples = Stream(lambda k: target.sample(counts=state['counts'], codes=state['codes']), 1e-3)
+    volts = [2.0]
+    commands = stream_commands(probe, volts)
+    time.sleep(0.3)
+    t0 = time.monotonic()
+    state.update(counts=counts, codes=codes)
+    time.sleep(0.3)
+    zero = next(t for t, c in target.since(t0) if c.voltage == 0.0)
+    print(f'{label}: fault sample -> 0 V datagram {(zero - t0) * 1e3:.1f} ms')
+    assert zero - t0 <= 0.002 + SLACK
+    assert status[-1].faults != 0
+    def clear() -> Trigger.Response:
+        return probe.call(Trigger, '/hardware_bridge/clear_fault', Trigger.Request())
+
+    refused = clear()  # the cause is still there
+    assert not refused.success
+    state.update(counts=COUNTS_12DEG, codes=GOOD_CODES)  # the cause goes; still latched
+    time.sleep(0.3)
+    t1 = time.monotonic()
+    assert all(c.voltage == 0.0 for t, c in target.since(t0 + 0.01) if t < t1)
+    done = clear()
+    assert done.success, done.message
+    t2 = time.monotonic()
+    time.sleep(0.2)
+    commands.stop()
+    samples.stop()
+    assert any(c.voltage == pytest.approx(2.0) for t, c in target.since(t2))
+    time.sleep(0.15)
+    assert status[-1].faults == 0
+
+
+def test_malformed_duplicated_reordered_late_are_counted_and_dropped(bridge_alone):
+    target, probe, status, _ = bridge_alone
+    for k in range(20):  # establish the best delay
+        target.sample(counts=1000 + k, seq=k)
+        time.sleep(0.002)
+    good = encode_sample(target.session, 20, int(time.monotonic() * 1e6), 1020, *GOOD_CODES)
+    target.sample(raw=good[:-1])                                        # malformed: length
+    target.sample(raw=good[:-4] + b'\x00\x00\x00\x00')                  # malformed: CRC
+    target.sample(raw=good)                                             # 20: applied
+    target.sample(raw=good)                                             # duplicate
+    target.sample(counts=1015, seq=15)                                  # reordered
+    target.sample(counts=1021, seq=21, time_us=int(time.monotonic() * 1e6) - 50_000)  # late
+    target.sample(counts=1030, seq=30)                                  # 22..29 lost
+    time.sleep(0.5)
+    s = status[-1]
+    assert (s.malformed, s.duplicated, s.reordered, s.late, s.lost) == (2, 1, 1, 1, 8)
+    published = {m.counts for _, m in probe.rx['encoder'].since(0.0)}
+    assert published == set(range(1000, 1021)) | {1030}  # nothing dropped was applied
+
+
+def test_target_restart_is_detected_and_followed(bridge_alone):
+    target, probe, status, _ = bridge_alone
+    samples = stream_samples(target)
+    time.sleep(0.3)
+    samples.stop()
+    target.session, target.seq = 0x5678, 0  # the board rebooted: new session, seq from 0
+    t0 = time.monotonic()
+    samples = stream_samples(target, counts=2000)
+    time.sleep(0.3)
+    samples.stop()
+    assert status[-1].target_restarts == 1 and status[-1].target_session == 0x5678
+    assert any(m.counts == 2000 for _, m in probe.rx['encoder'].since(t0))  # followed
+    hit = probe.diagnostic(t0, 'hardware_bridge', 'target restarted', 1.0)
+    assert hit is not None
+
+
+def test_lifecycle_deactivate_zeroes_and_activate_resumes(bridge_alone):
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    target, probe, status, _ = bridge_alone
+    samples = stream_samples(target)
+    volts = [2.0]
+    commands = stream_commands(probe, volts)
+    def change(transition: int) -> bool:
+        request = ChangeState.Request(transition=Transition(id=transition))
+        return probe.call(ChangeState, '/hardware_bridge/change_state', request).success
+
+    time.sleep(0.3)
+    t0 = time.monotonic()
+    assert change(Transition.TRANSITION_DEACTIVATE)
+    t1 = time.monotonic()
+    time.sleep(0.3)
+    assert all(c.voltage == 0.0 for t, c in target.since(t1 + 0.005))
+    assert any(c.voltage == 0.0 for t, c in target.since(t0))
+    assert change(Transition.TRANSITION_ACTIVATE)
+    t2 = time.monotonic()
+    time.sleep(0.3)
+    commands.stop()
+    samples.stop()
+    assert any(c.voltage == pytest.approx(2.0) for t, c in target.since(t2))
+
+
+def test_emulator_deadman_and_raw_units():
+    # The test plays the bridge: it reads the emulator's samples and sends its commands.
+    import subprocess
+
+    bridge_port, target_port = ports(45)
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(('127.0.0.1', bridge_port))
+    sock.settimeout(0.1)
+    samples: list = []
+    reading = [True]
+
+    def read() -> None:
+        while reading[0]:
+            try:
+                samples.append(decode(sock.recvfrom(256)[0]))
+            except (TimeoutError, OSError):
+                continue
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    proc = subprocess.Popen(graph.emulator_command('realtime', 5.0, bridge_port, target_port),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 30.0  # the emulator loads the plant model first
+        while not samples and time.monotonic() < deadline:
+            time.sleep(0.05)
+        first = samples[0]
+        assert isinstance(first, Sample)
+        assert first.counts == COUNTS_12DEG  # 12 deg at rest, 4096 counts/rev
+        assert first.status & TARGET_DEADMAN and first.applied == 0.0
+        p_s = CAL.pressures(first.p_supply, first.p_a, first.p_b)[0]
+        assert p_s == pytest.approx(100e5, abs=CAL.supply_scale)  # supply 100 bar, one code
+        seq = 0
+        deadline = time.monotonic() + 0.5
+        while time.monotonic() < deadline:
+            sock.sendto(encode_command(7, seq, int(time.monotonic() * 1e6), 1.2345), (
+                '127.0.0.1', target_port))
+            seq += 1
+            time.sleep(0.001)
+        t_last = time.monotonic()
+        time.sleep(0.15)
+        # The samples carry the emulator's CLOCK_MONOTONIC (time_us), the clock of this
+        # process too: each is judged by when it was taken.
+        taken = [(s.header.time_us * 1e-6, s) for s in list(samples)]
+        before = [s.applied for t, s in taken if t_last - 0.1 <= t <= t_last]
+        assert before and all(v == pytest.approx(1.2345, abs=10 / 32767) for v in before)
+        zero = next(t for t, s in taken
+                    if t > t_last and s.applied == 0.0 and s.status & TARGET_DEADMAN)
+        print(f'emulator dead-man: last command -> 0 V sample {(zero - t_last) * 1e3:.1f} ms')
+        assert zero - t_last <= DEADMAN + 0.001 + SLACK
+    finally:
+        reading[0] = False
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=10)
+        reader.join(timeout=1.0)
+        sock.close()
+
+
+def test_same_controller_on_simulator_and_on_emulator_through_the_bridge(tmp_path):
+    duration = 3.0
+    g = graph.start_lockstep('vdc_bsi', duration, tmp_path / 'logs_sim', tmp_path / 'sim')
+    try:
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+    finally:
+        g.stop()
+    g = graph.start_bridge('vdc_bsi', duration, tmp_path / 'logs_br', tmp_path / 'br',
+                           ports=ports(46))
+    try:
+        assert g.wait('emulator', timeout=120.0) == 0, g.tail('emulator')
+        time.sleep(0.5)
+    finally:
+        codes = g.stop()
+    assert all(c == 0 for c in codes.values()), codes
+    sim, br = bagio.read_run(tmp_path / 'sim'), bagio.read_run(tmp_path / 'br')
+    assert len(sim['t']) == len(br['t']) == int(duration / 1e-3)
+    count = 2 * math.pi / 4096  # one encoder count [rad]
+    diff = np.max(np.abs(sim['theta'] - br['theta']))
+    print(f'simulator vs bridge+emulator: max |theta diff| {diff / count:.1f} counts, '
+          f'max |e| {np.degrees(np.abs(sim["error"]).max()):.4f} vs '
+          f'{np.degrees(np.abs(br["error"]).max()):.4f} deg')
+    assert diff <= 2 * count
+    for stat in (lambda e: np.abs(e).max(), lambda e: np.sqrt(np.mean(e ** 2))):
+        assert abs(stat(sim['error']) - stat(br['error'])) <= count
+
+
+@pytest.mark.parametrize('loss', [0.01, 0.10])
+def test_packet_loss_is_survived_and_shows_in_the_status(tmp_path, loss):
+    bag = tmp_path / 'loss'
+    g = graph.start_bridge('vdc_bsi', 6.0, tmp_path / 'logs', bag, mode='realtime', loss=loss,
+                           ports=ports(47 if loss < 0.05 else 48))
+    try:
+        assert g.wait('emulator', timeout=60.0) == 0, g.tail('emulator')
+        time.sleep(0.5)
+    finally:
+        g.stop()
+    statuses = sorted((m for _, m in bagio.topic_messages(bag, 'bridge_status')),
+                      key=lambda m: m.samples_accepted)
+    last = statuses[-1]
+    # The steady part: from the status after the first 2000 samples to the last one.
+    first = next(m for m in statuses if m.samples_accepted > 2000)
+    lost = last.lost - first.lost
+    span = (last.samples_accepted + last.late + last.lost) - (
+        first.samples_accepted + first.late + first.lost)
+    print(f'loss {loss:.0%}: {lost} of {span} sequence numbers lost in the steady part '
+          f'({lost / span:.1%}); whole run: lost {last.lost}, late {last.late}, accepted '
+          f'{last.samples_accepted}, dead-man events {last.deadman_events}')
+    assert 0.3 * loss <= lost / span <= 2.0 * loss + 0.01
+    log = bagio.read_run(bag)
+    tracking = log['t'] > log['t'][0] + 3.0  # after the start
+    assert np.degrees(np.nanmax(np.abs(log['error'][tracking]))) < 2.0
+
+
+def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
+    from vdc_interfaces.msg import BridgeStatus
+
+    probe = Probe(watch=('diagnostics',))
+    status: list = []
+    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    g = graph.start_bridge('vdc_bsi', 20.0, tmp_path / 'logs', None, mode='realtime',
+                           ports=ports(49))
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not (status and status[-1].commands_sent > 500
+                                                   and not status[-1].deadman):
+            time.sleep(0.05)
+        assert status and not status[-1].deadman, 'the loop did not close'
+        g.processes['controller'].send_signal(signal.SIGKILL)
+        t_kill = time.monotonic()
+        g.processes['controller'].wait(timeout=5.0)
+        hit = probe.diagnostic(t_kill - 0.05, 'hardware_bridge', 'dead-man', 3.0)
+        assert hit is not None
+        age = float(status_values(hit[1])['command age [s]'])
+        time.sleep(0.3)
+        print(f'controller SIGKILL: bridge 0 V at command age {age * 1e3:.1f} ms; target '
+              f'applies {status[-1].applied_voltage} V, its dead-man {status[-1].target_deadman}')
+        assert age <= DEADMAN + 0.002 + SLACK
+        assert status[-1].applied_voltage == 0.0 and status[-1].sent_voltage == 0.0
+    finally:
+        g.stop()
+        probe.close()
+
+
+def test_emulator_restart_is_detected_and_the_loop_recovers(tmp_path):
+    from vdc_interfaces.msg import BridgeStatus
+
+    probe = Probe(watch=('diagnostics',))
+    status: list = []
+    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    bridge_port, target_port = ports(50)
+    g = graph.start_bridge('vdc_bsi', 60.0, tmp_path / 'logs', None, mode='realtime',
+                           ports=(bridge_port, target_port))
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not (status and status[-1].samples_accepted
+                                                   > 1000):
+            time.sleep(0.05)
+        first_session = status[-1].target_session
+        g.processes['emulator'].send_signal(signal.SIGKILL)  # the board resets
+        g.processes['emulator'].wait(timeout=5.0)
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        g.start('emulator', graph.emulator_command('realtime', 60.0, bridge_port, target_port),
+                tmp_path / 'logs2')
+        hit = probe.diagnostic(t0, 'hardware_bridge', 'target restarted', 30.0)
+        assert hit is not None, g.tail('bridge')
+        accepted = status[-1].samples_accepted
+        time.sleep(1.0)
+        last = status[-1]
+        print(f'emulator restart: reported {(hit[0] - t0) * 1e3:.0f} ms after the new process '
+              f'started (incl. its start-up); session {first_session:08x} -> '
+              f'{last.target_session:08x}')
+        assert last.target_restarts == 1 and last.target_session != first_session
+        assert last.samples_accepted > accepted + 300  # samples flow again, same bridge
+        assert not last.deadman and last.sent_voltage != 0.0  # the loop is closed again
+        assert g.processes['bridge'].poll() is None
+    finally:
+        g.stop()
+        probe.close()
+
+
+def test_a_port_in_use_stops_the_bridge_with_one_line(tmp_path):
+    import subprocess
+
+    bridge_port, target_port = ports(51)
+    taken = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    taken.bind(('', bridge_port))
+    try:
+        cmd = graph.node_command('bridge', {'local_port': bridge_port,
+                                            'target_port': target_port})
+        result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    finally:
+        taken.close()
+    output = result.stdout + result.stderr
+    assert result.returncode == 3, output
+    assert f'cannot open UDP port {bridge_port}' in output and 'Traceback' not in output
+
+
+@pytest.mark.parametrize('override, words', [
+    ('calibration.counts_per_rev:=0', 'calibration.counts_per_rev'),
+    ('calibration.a_scale:=-1.0', 'calibration.a_scale'),
+    ('safety.command_timeout:=0.0', 'safety.command_timeout'),
+    ('mode:=fast', 'mode'),
+])
+def test_bad_bridge_parameter_stops_it_with_a_clear_message(override, words):
+    import subprocess
+
+    cmd = graph.node_command('bridge') + ['-p', override]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    output = result.stdout + result.stderr
+    assert result.returncode == 2, output
+    assert words in output and 'Traceback' not in output

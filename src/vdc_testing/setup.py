@@ -1,0 +1,23 @@
+from setuptools import find_packages, setup
+
+PACKAGE = 'vdc_testing'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='Hydraulic VDC maintainers',
+    maintainer_email='maintainers@hydraulic-vdc.org',
+    description='Test support: the fault-injection harness and its probe node',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={'console_scripts': [
+        'faults = vdc_testing.faults:main',
+    ]},
+)

@@ -1,0 +1,1 @@
+"""Test support: the fault-injection harness and its probe node."""
