@@ -14,6 +14,7 @@
   <exec_depend>vdc_bringup</exec_depend>
   <exec_depend>vdc_experiments</exec_depend>
 
+  <exec_depend>vdc_common</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

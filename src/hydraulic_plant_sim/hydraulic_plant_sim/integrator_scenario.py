@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from hydraulic_plant_sim import model
-from hydraulic_plant_sim.params import DEG, PlantParams
+from hydraulic_plant_sim.params import PlantParams
+from vdc_common.units import DEG
 
 # Scale of each state for error norms: 1 bar, 1 deg, 1 deg/s, 1 V, 1 V/s.
 STATE_SCALE = np.array([1e5, 1e5, DEG, DEG, DEG, DEG, 1.0, 1.0])

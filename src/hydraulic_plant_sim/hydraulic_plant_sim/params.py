@@ -23,13 +23,13 @@ from typing import Any
 
 import numpy as np
 
+from vdc_common.units import BAR, DEG
+
 
 class PlantError(ValueError):
     """A plant parameter is invalid, or a plant input cannot be applied."""
 
 
-BAR = 1.0e5
-DEG = math.pi / 180.0
 ARCMIN = DEG / 60.0
 
 

@@ -107,7 +107,7 @@ class PlantSimNode(Node):
         self.required = parse_required(values.pop('sim.required_subscribers'))
         initial_angle = float(values.pop('sim.initial_angle'))
         params = PlantParams.from_mapping(values)
-        self.plant = HydraulicPlant(params, theta0=initial_angle)
+        self.plant = HydraulicPlant(params, theta0=initial_angle, period=self.period)
         self.period_ns = period_ns(self.period)
         self.ticks = int(round(duration / self.period)) if duration > 0.0 else 0
         self.tick = 0
@@ -205,7 +205,7 @@ class PlantSimNode(Node):
             self.rejected += 1
             return
         self.applied = voltage
-        self.plant.step(voltage, self.period)
+        self.plant.step(voltage)
         self.tick += 1
         if self.ticks and self.tick % max(1, self.ticks // 10) == 0:
             self.get_logger().info(
@@ -251,7 +251,7 @@ class PlantSimNode(Node):
                 self.diagnostics.publish(diagnostics.OK, 'valid commands again',
                                          self.counters())
         self.applied = self.command if fresh else 0.0
-        self.plant.step(self.applied, dt)
+        self.plant.advance(self.applied, dt)
         self.tick += 1
         self.publish_samples(self.get_clock().now().nanoseconds)
         if self.ticks and self.tick >= self.ticks:

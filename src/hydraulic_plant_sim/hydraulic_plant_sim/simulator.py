@@ -1,7 +1,9 @@
-"""The plant as a sampled system: hold a valve command for one period, then measure.
+"""The 1-DOF rig as a sampled ``Plant``: hold a valve command for one period, then measure.
 
-``HydraulicPlant.step(u, dt)`` is the lock-step primitive both the offline experiment and
-the ROS simulator node use. It never reads a clock: time advances by the ``dt`` passed in.
+``HydraulicPlant.step(u)`` (one period T, fixed at construction) is the lock-step primitive
+the offline experiment, the ROS simulator node and the target emulator use.
+``advance(u, dt)`` integrates any other interval (the real-time loops integrate the elapsed
+wall time). Neither reads a clock: time advances by what is passed in.
 """
 
 from __future__ import annotations
@@ -21,22 +23,36 @@ class HydraulicPlant:
     Args:
         params: validated plant parameters.
         theta0: initial shaft angle [rad]; the plant starts at rest in static equilibrium.
+        period: sample period T of ``step`` [s].
     """
 
-    def __init__(self, params: PlantParams, theta0: float = 0.0) -> None:
+    STATE_NAMES = ('p_a', 'p_b', 'phi', 'omega_p', 'theta', 'omega', 'spool', 'spool_rate')
+
+    def __init__(self, params: PlantParams, theta0: float = 0.0, period: float = 1e-3) -> None:
+        if not (math.isfinite(period) and period > 0.0):
+            raise PlantError(f'period {period!r} must be finite and > 0')
         self.params = params.validate()
+        self._period = float(period)
         self._p = model.pack_params(params)
         self._sensors = SensorModel(params)
         self.x = model.static_equilibrium(theta0, params)
         self.t = 0.0
-        self.last_command = 0.0
+
+    @property
+    def period(self) -> float:
+        """The sample period T of ``step`` [s]."""
+        return self._period
 
     @property
     def packed(self) -> np.ndarray:
         """The packed parameter vector of ``model`` (read-only use)."""
         return self._p
 
-    def step(self, u: float, dt: float) -> None:
+    def step(self, u: float) -> None:
+        """Hold valve command ``u`` [V] for one period T and integrate."""
+        self.advance(u, self._period)
+
+    def advance(self, u: float, dt: float) -> None:
         """Hold valve command ``u`` [V] for ``dt`` [s] and integrate.
 
         Raises:
@@ -49,7 +65,6 @@ class HydraulicPlant:
         substeps = model.substeps_for(dt, self.params.max_substep)
         model.rk4_integrate(self.x, float(u), self._p, float(dt), substeps)
         self.t += dt
-        self.last_command = float(u)
 
     def measure(self) -> Measurement:
         """Sample the encoder and the three pressure transmitters."""
@@ -57,6 +72,14 @@ class HydraulicPlant:
         return self._sensors.measure(
             float(x[model.S_TH]), float(x[model.S_PA]), float(x[model.S_PB]),
             self.params.supply_pressure)
+
+    def true_state(self) -> dict[str, float]:
+        """The physical state by name (``STATE_NAMES``; model.S_* order), SI units.
+
+        Pressures [Pa] (gauge), angles [rad], angular velocities [rad/s], the spool
+        position [V] and its rate [V/s].
+        """
+        return {name: float(v) for name, v in zip(self.STATE_NAMES, self.x, strict=True)}
 
     @property
     def theta(self) -> float:

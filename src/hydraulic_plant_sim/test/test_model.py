@@ -8,8 +8,7 @@ import pytest
 from hydraulic_plant_sim import HydraulicPlant, PlantParams, model
 from hydraulic_plant_sim import integrator_scenario as ref
 from hydraulic_plant_sim._jit import JIT_ENABLED, python_version
-
-DEG = math.pi / 180.0
+from vdc_common.units import DEG
 
 
 def packed(params: PlantParams) -> np.ndarray:
@@ -85,7 +84,7 @@ def test_steady_motion_satisfies_continuity(params):
     # equal the swept volumes, Q_A = A_A r w_p and Q_B = -A_B r w_p.
     plant = HydraulicPlant(params.replace(gravity=1e-9), theta0=12.0 * DEG)
     for _ in range(1500):
-        plant.step(0.3, 1e-3)
+        plant.step(0.3)
     x = plant.x
     q_a, q_b = model.valve_flows(x[model.S_SP], x[0], x[1], plant.packed)
     r = params.transmission_ratio
@@ -113,7 +112,7 @@ def test_pressures_stay_physical_under_bang_bang(params):
             u = -10.0
         elif plant.theta < 2.0 * DEG:
             u = 10.0
-        plant.step(u, 1e-3)
+        plant.step(u)
         lowest = min(lowest, plant.x[0], plant.x[1])
         highest = max(highest, plant.x[0], plant.x[1])
     assert lowest > -params.atmospheric_pressure  # absolute pressure > 0
@@ -129,7 +128,7 @@ def test_backlash_gap_is_crossed_without_moving_the_shaft(params):
     theta_before = plant.theta
     crossed = None
     for k in range(400):
-        plant.step(-0.05, 1e-3)
+        plant.step(-0.05)
         if plant.x[model.S_PHI] - plant.theta <= p.backlash_left:
             crossed = k
             break

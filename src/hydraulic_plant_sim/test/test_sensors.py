@@ -39,8 +39,8 @@ def test_noise_is_reproducible_with_the_seed():
 def test_plant_step_rejects_bad_inputs(params):
     plant = HydraulicPlant(params, theta0=0.2)
     with pytest.raises(PlantError, match='not finite'):
-        plant.step(math.nan, 1e-3)
+        plant.step(math.nan)
     with pytest.raises(PlantError, match='time step'):
-        plant.step(0.0, 0.0)
-    plant.step(0.0, 1e-3)
+        plant.advance(0.0, 0.0)
+    plant.step(0.0)
     assert plant.t == pytest.approx(1e-3)

@@ -15,8 +15,8 @@ from trajectory_gen import (
     ThesisSine,
     make_profile,
 )
+from vdc_common.units import DEG
 
-DEG = math.pi / 180.0
 SMOOTH = [ThesisSine(), SmoothStep(), Chirp(), MultiSine()]
 
 

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 from typing import Protocol
 
-DEG = math.pi / 180.0
+from vdc_common.units import DEG
 
 
 class ProfileError(ValueError):

@@ -29,11 +29,12 @@ from rosgraph_msgs.msg import Clock
 
 from trajectory_gen.limits import ReferenceLimiter, ReferenceLimits, check_profile
 from trajectory_gen.profiles import PROFILES, Profile, ProfileError, make_profile
+from vdc_common.units import NS_PER_S
 from vdc_interfaces.msg import Reference
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
 from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
-from vdc_ros_common.timeutil import NS_PER_S, period_ns, to_ns, to_time
+from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 NODE_DEFAULTS: dict[str, Any] = {
     'profile': 'sine',

@@ -18,7 +18,8 @@ import struct
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-NS_PER_S = 1_000_000_000
+from vdc_common.units import NS_PER_S
+
 CDR_HEADER = 4  # encapsulation kind (2 bytes) + options (2 bytes)
 
 

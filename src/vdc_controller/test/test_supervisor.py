@@ -99,7 +99,7 @@ def run_with_gap(law: str, resume: bool, gap: float = 0.3) -> tuple[list[float],
             if law == 'pid' and abs(t - (2.0 + gap)) < T / 2:
                 terms['i_after'] = out.i_term
         commands.append(u)
-        plant.step(u, T)
+        plant.step(u)
     return commands, terms
 
 

@@ -46,12 +46,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from vdc_common.units import DEG
 from vdc_controller.errors import ControllerError
 from vdc_controller.projection import check_bounds, clip
 
 RIGHT = 1
 LEFT = -1
-DEG = math.pi / 180.0
 
 
 def backlash_step(v: float, u_prev: float, m: float, c_r: float, c_l: float) -> float:

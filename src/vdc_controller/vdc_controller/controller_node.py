@@ -35,6 +35,7 @@ from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from vdc_common.units import NS_PER_S
 from vdc_controller import presets
 from vdc_controller.pid import PidController, PidOutput
 from vdc_controller.supervisor import Fault, InputSupervisor
@@ -45,7 +46,7 @@ from vdc_interfaces.msg import ChamberPressures, ControllerStatus, Encoder, Refe
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
 from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
-from vdc_ros_common.timeutil import NS_PER_S, period_ns, to_ns
+from vdc_ros_common.timeutil import period_ns, to_ns
 
 LAW_CODES = {'pid': ControllerStatus.LAW_PID, 'vdc': ControllerStatus.LAW_VDC,
              'vdc_bsi': ControllerStatus.LAW_VDC_BSI,

@@ -23,10 +23,10 @@ nested YAML mapping ``{'pid': {'kp': 1.0}}`` flattens to them (``flatten``).
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from typing import Any
 
+from vdc_common.units import DEG
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
 from vdc_controller.errors import ControllerError
 from vdc_controller.pid import PidController, PidGains
@@ -34,7 +34,6 @@ from vdc_controller.supervisor import SupervisorConfig
 from vdc_controller.valve_inverse import ValveModel
 from vdc_controller.vdc import VdcAdaptation, VdcConfig, VdcController, VdcGains, VdcModel
 
-DEG = math.pi / 180.0
 LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
 
 # Table 4.1, PID column, converted from V/deg to V/rad.

@@ -61,6 +61,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from vdc_common.units import RAD2DEG
 from vdc_controller import valve_inverse
 from vdc_controller.backlash import (
     AdaptiveBacklashInverse,
@@ -73,8 +74,6 @@ from vdc_controller.projection import check_bounds, clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
 from vdc_controller.types import Reference, Sample, inputs_finite
 from vdc_controller.valve_inverse import ValveModel
-
-RAD2DEG = 180.0 / math.pi
 
 # Names of the adaptable estimates, in the order of VdcOutput.estimates.
 ESTIMATE_NAMES = ('inertia', 'gravity_moment', 'coulomb', 'viscous', 'inv_bulk_modulus',

@@ -24,9 +24,8 @@ from typing import Any
 import numpy as np
 
 from vdc_bags import bagio
+from vdc_common.units import BAR
 from vdc_experiments import offline
-
-BAR = 1.0e5
 
 
 def convergence_time(t: np.ndarray, values: np.ndarray, tolerance: float = 0.05) -> float:

@@ -42,7 +42,7 @@ def run(controller: Controller, plant_params: PlantParams, profile: Profile, dur
         progress_every: progress interval [s].
     """
     steps = int(round(duration / dt))
-    plant = HydraulicPlant(plant_params, theta0=profile(0.0)[0])
+    plant = HydraulicPlant(plant_params, theta0=profile(0.0)[0], period=dt)
     log = {name: np.zeros(steps) for name in LOG_FIELDS}
     every = max(1, int(round(progress_every / dt)))
     is_vdc = isinstance(controller, VdcController)
@@ -52,7 +52,7 @@ def run(controller: Controller, plant_params: PlantParams, profile: Profile, dur
         sample = plant.measure()
         th_d, om_d, al_d = profile(t)
         out = controller.update(Reference(th_d, om_d, al_d), sample, dt)
-        plant.step(out.u, dt)
+        plant.step(out.u)
         log['t'][k] = t
         log['theta_d'][k] = th_d
         log['omega_d'][k] = om_d

@@ -19,8 +19,9 @@ import math
 
 import numpy as np
 
+from vdc_common.units import RAD2DEG
+
 THESIS_VELOCITY_DEG_S = 57.2958
-RAD2DEG = 180.0 / math.pi
 
 
 def measured_velocity(t: np.ndarray, theta: np.ndarray, half_window: float = 0.1

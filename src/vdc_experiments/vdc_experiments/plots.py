@@ -12,8 +12,7 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-RAD2DEG = 180.0 / math.pi
-BAR = 1.0e5
+from vdc_common.units import BAR, RAD2DEG
 
 
 def _decimate(log: Mapping[str, np.ndarray], step: int) -> dict[str, np.ndarray]:

@@ -12,7 +12,6 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections.abc import Sequence
 
@@ -20,10 +19,9 @@ import numpy as np
 
 from hydraulic_plant_sim import PlantParams
 from trajectory_gen import Step
+from vdc_common.units import DEG
 from vdc_controller.pid import PidController, PidGains, ZieglerNicholsResult, find_critical_gain
 from vdc_experiments import closed_loop, config
-
-DEG = math.pi / 180.0
 
 
 def p_only_experiment(plant: PlantParams, kp: float, duration: float = 6.0,

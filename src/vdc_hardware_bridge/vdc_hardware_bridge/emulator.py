@@ -179,7 +179,7 @@ class Emulator:
             applied = self.applied(now)
             dt = min(max(now - last, 0.1 * self.period), 10.0 * self.period)
             last = now
-            self.plant.step(applied, dt)
+            self.plant.advance(applied, dt)
             self.send_sample(int(now * 1e6), applied)
             self.seq += 1
             k += 1
@@ -207,7 +207,7 @@ class Emulator:
                     self.send_sample(time_us, self.voltage, FLAG_LOCKSTEP | FLAG_RETRANSMIT)
                     sent = time.monotonic()
             self.deadman = False
-            self.plant.step(self.voltage, self.period)
+            self.plant.step(self.voltage)
             self.seq += 1
             k += 1
             if ticks and k % max(1, ticks // 10) == 0:

@@ -1,17 +1,9 @@
-# Every term the controller computed in one period, so that a bag explains itself.
-# Fields a law does not compute are NaN (e.g. the VDC terms under PID).
+# One control period: the common part every law has, then the law's own terms by name, so
+# that a bag explains itself and a new law needs no message change.
 std_msgs/Header header             # stamp: the sample time of the measurement used
 
-uint8 LAW_PID = 0
-uint8 LAW_VDC = 1
-uint8 LAW_VDC_BSI = 2
-uint8 LAW_VDC_ADAPTIVE = 3
-uint8 PLACEMENT_NONE = 0
-uint8 PLACEMENT_VALVE = 1
-uint8 PLACEMENT_MOTION = 2
-
-uint8 law                          # LAW_* [-]
-uint8 bsi_placement                # PLACEMENT_* [-]
+string law                         # registry name of the law (vdc_controller.registry) [-]
+string variant                     # the law's structure, e.g. "motion backlash inverse" [-]
 uint64 tick                        # control period index since start [-]
 
 # Input supervision (vdc_controller.supervisor). While the encoder or pressures are stale, or
@@ -30,34 +22,20 @@ uint64 stale_events                # transitions into the stale state since star
 float64 reference_angle            # theta_d [rad]
 float64 measured_angle             # theta [rad]
 float64 error                      # theta_d - theta [rad]
-float64 velocity_estimate          # Harrison-Stoten theta_dot (4.1) [rad/s]
-
-# VDC terms (chapter 3).
-float64 required_velocity          # w_r (2.7.3) [rad/s]
-float64 required_acceleration      # w_r_dot [rad/s^2]
-float64 required_torque            # tau_r incl. friction compensation (3.59) [N m]
-float64 required_force             # f_pr (3.23) [N]
-float64 pressure_force             # f_p = A_A p_A - A_B p_B [N]
-float64 required_force_rate        # f_pr_dot [N/s]
-float64 flow_function              # u_fd (3.60) [m^2/s]
-bool valve_inverse_feasible        # (3.65)-(3.66) held [-]
-
-# PID terms (4.3).
-float64 p_term                     # k_P e [V]
-float64 i_term                     # k_I integral(e) [V]
-float64 d_term                     # k_D e_dot [V]
+float64 velocity_estimate          # the law's theta_dot estimate (Harrison-Stoten, 4.1) [rad/s]
 
 # Command.
-float64 command_before_inverse     # u_d, before the backlash inverse [V]
+float64 command_before_inverse     # u_d, before the backlash inverse (= command without one) [V]
 float64 command                    # v, sent to the valve [V]
 bool saturated                     # command clamped at the valve limit [-]
 
-# Adaptive estimates.
-float64[3] theta_b                 # backlash inverse (m c_r, m, m c_l) [V, -, V] (valve) or [deg, -, deg] (motion); NaN without inverse
-float64 backlash_offset            # motion-placement piston lead [rad]
-float64[11] estimates              # VDC estimates: J [kg m^2], mgl [N m], T_C [N m], b [N m s/rad], 1/beta [1/Pa], A_A, A_B [m^2], c_p1, c_n1, c_p2, c_n2 [m^3/(s V sqrt(Pa))]
+# The law's own terms (vdc_controller.law.TermSpec): the same names and units in every
+# message of a run; NaN for a term the law did not compute this period.
+string[] term_names                # e.g. required_torque, p_term, theta_b_1 [-]
+string[] term_units                # SI unit of each term, e.g. "N m" [-]
+float64[] term_values              # value of each term [term_units]
 
-# Loop timing (wall clock).
+# Loop timing (wall clock in real time; the nominal period and 0 in lock-step).
 float64 period                     # time since the previous measurement was handled [s]
 float64 jitter                     # period - nominal control period [s]
 float64 latency                    # measurement received -> command published [s]

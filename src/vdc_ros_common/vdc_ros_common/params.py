@@ -30,6 +30,8 @@ from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from vdc_common.modes import Mode, ModeError
+
 
 class ParameterError(ValueError):
     """A parameter has the wrong type or an invalid value."""
@@ -137,3 +139,34 @@ def parse_required(entries: list[str]) -> dict[str, int]:
                 f'required_subscribers entry {entry!r}: expected topic=count')
         required[topic.strip()] = int(count)
     return required
+
+
+#: Read-only parameters every node shares, with their values in ``config/common.yaml``.
+COMMON_DEFAULTS: dict[str, Any] = {'mode': 'lockstep', 'control_period': 0.001}
+COMMON_DESCRIPTIONS = {
+    'mode': 'lockstep (simulated time, /clock) | realtime (wall clock) [-]',
+    'control_period': 'sample and control period T of the graph [s]',
+}
+MAX_CONTROL_PERIOD = 0.1  # [s] estimate: 10 Hz; slower is no longer a servo loop
+
+
+def declare_common(node: Node) -> tuple[Mode, float]:
+    """Declare ``mode`` and ``control_period`` (read-only) and return them validated.
+
+    Every node calls this instead of declaring the two itself, so both have one name, one
+    description and one validation; their values come from ``config/common.yaml``.
+
+    Raises:
+        ParameterError: for an unknown mode or a period outside (0, 0.1] s.
+    """
+    values = declare_tree(node, COMMON_DEFAULTS, COMMON_DESCRIPTIONS,
+                          read_only=tuple(COMMON_DEFAULTS))
+    try:
+        mode = Mode.parse(values['mode'])
+    except ModeError as exc:
+        raise ParameterError(str(exc)) from None
+    period = float(values['control_period'])
+    if not 0.0 < period <= MAX_CONTROL_PERIOD:
+        raise ParameterError(f'control_period = {period}: must lie in (0, '
+                             f'{MAX_CONTROL_PERIOD:g}] s')
+    return mode, period

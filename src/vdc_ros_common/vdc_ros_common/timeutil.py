@@ -2,7 +2,7 @@
 
 from builtin_interfaces.msg import Time
 
-NS_PER_S = 1_000_000_000
+from vdc_common.units import NS_PER_S
 
 
 def to_time(ns: int) -> Time:

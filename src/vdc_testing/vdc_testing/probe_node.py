@@ -23,10 +23,10 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
+from vdc_common.units import NS_PER_S
 from vdc_interfaces.msg import ChamberPressures, ControllerStatus, Encoder, Reference, ValveCommand
 from vdc_ros_common import topics
 
-NS_PER_S = 1_000_000_000
 PUBLISHED = {'encoder': Encoder, 'pressures': ChamberPressures, 'reference': Reference,
              'valve_command': ValveCommand}
 WATCHABLE = {'valve_command': (ValveCommand, topics.VALVE_COMMAND),
