@@ -49,13 +49,13 @@ zn: setup
 test: ros
 	tools/rosenv $(PY) -m pytest
 
-## Inject every fault into the real nodes; print the table and rewrite it in README.md.
+## Inject every fault into the real nodes; print the table and rewrite it in docs/faults.md.
 faults: ros
-	tools/rosenv $(PY) -m vdc_testing.faults --readme README.md
+	tools/rosenv $(PY) -m vdc_testing.faults --doc docs/faults.md
 
 ## The tests that need no ROS (core modules).
 test-core: setup
-	VDC_CORE_ONLY=1 $(RUN) -m pytest -m 'not ros'
+	VDC_CORE_ONLY=1 $(RUN) -m pytest -m 'not ros and not setup'
 
 lint: setup
 	$(VENV)/bin/ruff check .

@@ -13,17 +13,19 @@ from pathlib import Path
 
 from rosbags.highlevel import AnyReader
 
+from hydraulic_plant_sim import HydraulicPlant
 from vdc_bags import bagio, synthetic
-from vdc_controller.presets import make_controller
+from vdc_controller.registry import make_law
 from vdc_experiments import analyze, closed_loop, config
 
 DURATION = 120.0
 
 
 def main() -> int:
-    controller = make_controller('vdc_bsi', config.controller_parameters(), 1e-3)
-    log = closed_loop.run(controller, config.plant_params(), config.reference_profile(),
-                          DURATION)
+    law = make_law('vdc_bsi', config.controller_parameters(), 1e-3)
+    profile = config.reference_profile()
+    plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=law.period)
+    log = closed_loop.run(law, plant, profile, DURATION)
     with tempfile.TemporaryDirectory() as tmp:
         bag = synthetic.write_run(log, Path(tmp) / 'vdc_bsi')
         total = sum(bagio.topic_counts(bag).values())

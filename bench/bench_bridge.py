@@ -60,9 +60,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         g = graph.Graph()
         g.start('bridge', graph.node_command('bridge', {
-            'local_port': PORTS[0], 'target_port': PORTS[1],
+            'mode': 'realtime', 'local_port': PORTS[0], 'target_port': PORTS[1],
             'safety.command_timeout': 0.5}), Path(tmp))
-        g.start('plant', graph.node_command('plant', {'sim.mode': 'realtime',
+        g.start('plant', graph.node_command('plant', {'mode': 'realtime',
                                                       'sim.duration': 0.0},
                                             ros_args=['-r', '__ns:=/sim']), Path(tmp))
         probe = Probe(watch=('encoder', 'valve_command'))

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from hydraulic_plant_sim import PlantParams, model
-from hydraulic_plant_sim import integrator_scenario as ref
+from hydraulic_plant_sim import integrator_scenario as scenario
 from hydraulic_plant_sim._jit import JIT_ENABLED
 
 DURATION = 0.3
@@ -35,20 +35,22 @@ def timed(fn: Callable[[], Any], repeat: int = 3) -> tuple[Any, float]:
 
 def main() -> int:
     params = PlantParams()
-    ref.run_fixed_step(params, 0.01)  # compile
-    tight = ref.run_solve_ivp(params, DURATION, method='Radau', rtol=1e-10, atol_scale=1e-10)
-    fixed, t_fixed = timed(lambda: ref.run_fixed_step(params, DURATION))
-    err_fixed = ref.scaled_max_error(fixed, tight)
+    scenario.run_fixed_step(params, 0.01)  # compile
+    tight = scenario.run_solve_ivp(params, DURATION, method='Radau', rtol=1e-10,
+                                   atol_scale=1e-10)
+    fixed, t_fixed = timed(lambda: scenario.run_fixed_step(params, DURATION))
+    err_fixed = scenario.scaled_max_error(fixed, tight)
     shaft = [model.S_TH, model.S_W]
-    print(f'reference scenario: {DURATION:g} s, 1 ms samples; errors against Radau rtol 1e-10')
+    print(f'integrator check scenario: {DURATION:g} s, 1 ms samples; errors against Radau '
+          'rtol 1e-10')
     print(f'RK4 kernel (numba={JIT_ENABLED}), h = {params.max_substep:g} s: '
           f'{t_fixed * 1e3:8.2f} ms  theta err {err_fixed[model.S_TH]:.2e} deg, '
           f'omega err {err_fixed[model.S_W]:.2e} deg/s, p_A err {err_fixed[0]:.2e} bar')
     if JIT_ENABLED:
         # The same kernels run as plain Python in a fresh process (numba disabled).
         code = ('import time; from hydraulic_plant_sim import PlantParams; '
-                'from hydraulic_plant_sim import integrator_scenario as r; '
-                f'p = PlantParams(); t = time.perf_counter(); r.run_fixed_step(p, {DURATION}); '
+                'from hydraulic_plant_sim import integrator_scenario as s; '
+                f'p = PlantParams(); t = time.perf_counter(); s.run_fixed_step(p, {DURATION}); '
                 'print(time.perf_counter() - t)')
         env = {**os.environ, 'HYDRAULIC_SIM_NO_JIT': '1'}
         out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
@@ -59,8 +61,8 @@ def main() -> int:
     for method in ('LSODA', 'Radau'):
         chosen = None
         for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
-            y = ref.run_solve_ivp(params, DURATION, method=method, rtol=rtol, atol_scale=rtol)
-            err = ref.scaled_max_error(y, tight)
+            y = scenario.run_solve_ivp(params, DURATION, method=method, rtol=rtol, atol_scale=rtol)
+            err = scenario.scaled_max_error(y, tight)
             if np.all(err[shaft] <= err_fixed[shaft]):
                 chosen = (rtol, err)
                 break
@@ -68,7 +70,7 @@ def main() -> int:
             print(f'{method}: no rtol down to 1e-9 matched the RK4 accuracy')
             continue
         rtol, err = chosen
-        _, t_ivp = timed(lambda m=method, r=rtol: ref.run_solve_ivp(
+        _, t_ivp = timed(lambda m=method, r=rtol: scenario.run_solve_ivp(
             params, DURATION, method=m, rtol=r, atol_scale=r), repeat=1)
         print(f'solve_ivp {method:5s} rtol {rtol:.0e}:               {t_ivp * 1e3:8.2f} ms  '
               f'theta err {err[model.S_TH]:.2e} deg, omega err {err[model.S_W]:.2e} deg/s  '

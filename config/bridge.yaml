@@ -1,8 +1,8 @@
 # Hardware bridge to the rig's real-time I/O target: vdc_hardware_bridge. SI units. Every value names its source.
+# mode and control_period come from common.yaml (passed first); in front of the rig the
+# bridge runs -p mode:=realtime (the launch file's mode:=realtime).
 hardware_bridge:
   ros__parameters:
-    mode: realtime                  # realtime (wall clock) | lockstep (follow a lock-step target); issue 5
-    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
     target_host: 127.0.0.1          # estimate: the emulator on this machine; the rig's I/O board address on a real setup
     target_port: 47002              # estimate: free UDP port, documented in the protocol (README)
     local_port: 47001               # estimate: free UDP port, documented in the protocol (README)

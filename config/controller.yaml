@@ -1,8 +1,7 @@
 # Control laws: vdc_controller. SI units. Every value names its source.
 vdc_controller:
   ros__parameters:
-    law: vdc_bsi                    # pid | vdc | vdc_bsi | vdc_adaptive (issue 2 / node parameter)
-    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
+    law: vdc_bsi                    # a vdc_controller.registry name: pid | vdc | vdc_bsi | vdc_adaptive (issue 2 / node parameter); mode, control_period: common.yaml
     bsi_placement: motion           # valve (thesis App. C/D) | motion: README "backlash inverse placement"
     valve_bsi_lambda: 0.6           # [1/s] Table 4.1 lambda of VDC + backlash inverse (valve placement)
     pid:

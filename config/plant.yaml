@@ -1,10 +1,9 @@
 # Simulated rig: hydraulic_plant_sim. SI units. Every value names its source:
 # a thesis table/equation/section, the datasheet, or "estimate" with the reason.
+# mode and control_period come from common.yaml (passed first to every node).
 hydraulic_plant_sim:
   ros__parameters:
     sim:                            # the node's run settings; everything else is PlantParams
-      mode: lockstep                # lockstep (publishes /clock, waits for each command) | realtime (wall clock); issue 3
-      control_period: 0.001         # [s] thesis 4.1: 1 ms sample time
       duration: 120.0               # [s] thesis 4.4.2: about 120 s to converge; 0 runs until stopped
       initial_angle: 0.20943951     # [rad] thesis (4.9): the sine starts at its 12 deg bias
       command_timeout: 0.02         # [s] estimate: dead-man in real-time mode, 20 ms without a command -> 0 V

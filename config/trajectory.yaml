@@ -1,9 +1,8 @@
 # Reference profile: trajectory_gen. SI units (angles in rad). Every value names its source.
+# mode and control_period come from common.yaml (passed first to every node).
 trajectory_gen:
   ros__parameters:
     profile: sine                   # thesis (4.9)
-    mode: lockstep                  # lockstep (driven by /clock) | realtime; issue 3
-    control_period: 0.001           # [s] thesis 4.1: 1 ms sample time
     lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
     duration: 0.0                   # [s] issue 3: the plant's duration, so no reference follows the last tick; 0 = unbounded
     check_horizon: 300.0            # [s] estimate: start-up limit scan of an unbounded run, 5 sine periods of (4.9) and the chirp's sweep

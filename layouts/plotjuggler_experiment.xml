@@ -1,5 +1,7 @@
 <?xml version='1.0' encoding='UTF-8'?>
-<!-- PlotJuggler layout for a vdc experiment bag: File > Load layout, then load the .mcap. -->
+<!-- PlotJuggler layout for a vdc experiment bag: File > Load layout, then load the .mcap.
+     The law's own terms are ControllerStatus.term_values, named by term_names (the same
+     order in every message of a run); for every VDC law term_values[8..10] = theta_b_1..3. -->
 <root>
   <tabbed_widget name="Main Window" parent="main_window">
     <Tab tab_name="experiment" containers="1">
@@ -31,13 +33,13 @@
           <curve name="/pressures/chamber_b" color="#2ca02c"/>
         </plot>
       </DockArea>
-      <DockArea name="theta_b">
+      <DockArea name="theta_b_1..3 (term_values[8..10] of a VDC law)">
         <plot style="Lines" mode="TimeSeries">
           <range left="0" right="120" top="1" bottom="-1"/>
           <limitY/>
-          <curve name="/controller_status/theta_b[0]" color="#1f77b4"/>
-          <curve name="/controller_status/theta_b[1]" color="#d62728"/>
-          <curve name="/controller_status/theta_b[2]" color="#2ca02c"/>
+          <curve name="/controller_status/term_values[8]" color="#1f77b4"/>
+          <curve name="/controller_status/term_values[9]" color="#d62728"/>
+          <curve name="/controller_status/term_values[10]" color="#2ca02c"/>
         </plot>
       </DockArea>
         </DockSplitter>

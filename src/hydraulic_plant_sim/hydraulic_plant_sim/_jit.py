@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, TypeVar, cast
 
 F = TypeVar('F', bound=Callable[..., Any])
 
@@ -25,12 +25,16 @@ except ImportError:  # pragma: no cover
 
 
 def jit(func: F) -> F:
-    """Compile ``func`` in nopython mode when numba is available, else return it as is."""
+    """Compile ``func`` in nopython mode when numba is available, else return it as is.
+
+    Typed as the identity: a compiled kernel is called exactly as the Python function
+    (numba ships no type information, so the dispatcher it returns is cast to ``F``).
+    """
     if numba is None:
         return func
-    return numba.njit(cache=True, fastmath=False)(func)  # type: ignore[no-any-return]
+    return cast(F, numba.njit(cache=True, fastmath=False)(func))
 
 
-def python_version(func: Any) -> Callable[..., Any]:
+def python_version(func: F) -> F:
     """The uncompiled Python function behind a kernel (itself when numba is absent)."""
-    return getattr(func, 'py_func', func)
+    return cast(F, getattr(func, 'py_func', func))

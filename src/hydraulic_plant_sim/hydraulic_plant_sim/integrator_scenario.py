@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from hydraulic_plant_sim import model
+from hydraulic_plant_sim.model import Array
 from hydraulic_plant_sim.params import PlantParams
 from vdc_common.units import DEG
 
@@ -25,13 +26,13 @@ def command(t: float) -> float:
     return 0.6 * math.sin(2.0 * math.pi * 2.0 * t) + 0.2 * math.sin(2.0 * math.pi * 7.0 * t)
 
 
-def initial_state(params: PlantParams) -> np.ndarray:
+def initial_state(params: PlantParams) -> Array:
     """Rest at 12 deg."""
     return model.static_equilibrium(12.0 * DEG, params)
 
 
 def run_fixed_step(params: PlantParams, duration: float, dt: float = 1e-3,
-                   max_substep: float | None = None) -> np.ndarray:
+                   max_substep: float | None = None) -> Array:
     """States at every sample, integrated with the RK4 kernel."""
     p = model.pack_params(params)
     x = initial_state(params)
@@ -48,7 +49,7 @@ def run_fixed_step(params: PlantParams, duration: float, dt: float = 1e-3,
 
 def run_solve_ivp(params: PlantParams, duration: float, dt: float = 1e-3,
                   method: str = 'Radau', rtol: float = 1e-10, atol_scale: float = 1e-10
-                  ) -> np.ndarray:
+                  ) -> Array:
     """States at every sample from solve_ivp, restarted at each sample (u is held)."""
     from scipy.integrate import solve_ivp
 
@@ -69,6 +70,7 @@ def run_solve_ivp(params: PlantParams, duration: float, dt: float = 1e-3,
     return out
 
 
-def scaled_max_error(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def scaled_max_error(a: Array, b: Array) -> Array:
     """Max over time of |a - b| per state, in units of ``STATE_SCALE``."""
-    return np.max(np.abs(a - b), axis=0) / STATE_SCALE
+    error: Array = np.max(np.abs(a - b), axis=0) / STATE_SCALE
+    return error

@@ -55,6 +55,7 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 
 from hydraulic_plant_sim._jit import jit
 
@@ -71,8 +72,11 @@ N_PARAM = 36
 
 TWO_PI = 2.0 * math.pi
 
+# A float64 vector: the state x, its derivative dx, the packed parameters p.
+Array = npt.NDArray[np.float64]
 
-def pack_params(params: PlantParams) -> np.ndarray:
+
+def pack_params(params: PlantParams) -> Array:
     """Flatten ``PlantParams`` into the float64 vector the kernels index with ``P_*``."""
     p = np.zeros(N_PARAM)
     p[P_PS] = params.supply_pressure
@@ -121,7 +125,7 @@ def signed_sqrt(dp: float, dp_laminar: float) -> float:
 
 
 @jit
-def valve_flows(s: float, p_a: float, p_b: float, p: np.ndarray) -> tuple[float, float]:
+def valve_flows(s: float, p_a: float, p_b: float, p: Array) -> tuple[float, float]:
     """Flows into chambers A and B, (3.45)-(3.46) [m^3/s] for spool signal ``s`` [V]."""
     ps = p[P_PS]
     pr = p[P_PR]
@@ -136,7 +140,7 @@ def valve_flows(s: float, p_a: float, p_b: float, p: np.ndarray) -> tuple[float,
 
 
 @jit
-def contact_torque(phi: float, theta: float, w_p: float, w: float, p: np.ndarray) -> float:
+def contact_torque(phi: float, theta: float, w_p: float, w: float, p: Array) -> float:
     """Torque the piston applies to the shaft through the backlash [N m]."""
     z = phi - theta
     if z > p[P_CR]:
@@ -149,26 +153,29 @@ def contact_torque(phi: float, theta: float, w_p: float, w: float, p: np.ndarray
 
 
 @jit
-def friction_torque(w: float, p: np.ndarray) -> float:
+def friction_torque(w: float, p: Array) -> float:
     """Coulomb + Stribeck + viscous friction on the shaft side [N m]."""
     ratio = w / p[P_WS]
     level = p[P_TC] + (p[P_TS] - p[P_TC]) * math.exp(-ratio * ratio)
-    return level * math.tanh(w / p[P_WE]) + p[P_B] * w
+    torque: float = level * math.tanh(w / p[P_WE]) + p[P_B] * w
+    return torque
 
 
 @jit
-def effective_bulk_modulus(pressure: float, p: np.ndarray) -> float:
+def effective_bulk_modulus(pressure: float, p: Array) -> float:
     """beta, reduced linearly below the air-release pressure (absolute) [Pa]."""
     absolute = pressure + p[P_PATM]
+    beta: float = p[P_BETA]
     if absolute >= p[P_PAIR]:
-        return p[P_BETA]
+        return beta
     if absolute <= 0.0:
         return 0.0
-    return p[P_BETA] * absolute / p[P_PAIR]
+    reduced: float = p[P_BETA] * absolute / p[P_PAIR]
+    return reduced
 
 
 @jit
-def rhs(x: np.ndarray, u: float, p: np.ndarray, dx: np.ndarray) -> None:
+def rhs(x: Array, u: float, p: Array, dx: Array) -> None:
     """Write dx/dt = f(x, u) into ``dx`` (time-invariant; ``u`` is the valve command [V])."""
     p_a = x[S_PA]
     p_b = x[S_PB]
@@ -217,7 +224,7 @@ def rhs(x: np.ndarray, u: float, p: np.ndarray, dx: np.ndarray) -> None:
 
 
 @jit
-def rk4_integrate(x: np.ndarray, u: float, p: np.ndarray, dt: float, substeps: int) -> None:
+def rk4_integrate(x: Array, u: float, p: Array, dt: float, substeps: int) -> None:
     """Advance ``x`` in place by ``dt`` with ``substeps`` classical RK4 steps, u held."""
     h = dt / substeps
     n = x.shape[0]
@@ -241,7 +248,7 @@ def rk4_integrate(x: np.ndarray, u: float, p: np.ndarray, dt: float, substeps: i
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
-def f(t: float, x: np.ndarray, u: float, params: np.ndarray) -> np.ndarray:
+def f(t: float, x: Array, u: float, params: Array) -> Array:
     """dx/dt as a new array, the signature ``scipy.integrate.solve_ivp`` expects.
 
     Args:
@@ -261,7 +268,7 @@ def substeps_for(dt: float, max_substep: float) -> int:
     return max(1, int(math.ceil(dt / max_substep - 1e-9)))
 
 
-def static_equilibrium(theta: float, params: PlantParams) -> np.ndarray:
+def static_equilibrium(theta: float, params: PlantParams) -> Array:
     """State at rest at shaft angle ``theta`` [rad] with the valve at null.
 
     The pressures satisfy the torque balance r (A_A p_A - A_B p_B) = m g l sin(theta - th_h)

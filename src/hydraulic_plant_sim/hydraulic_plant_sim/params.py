@@ -21,8 +21,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-import numpy as np
-
 from vdc_common.units import BAR, DEG
 
 
@@ -205,7 +203,7 @@ class PlantParams:
         for key, value in values.items():
             if key not in known:
                 raise PlantError(f'unknown plant parameter {key!r}')
-            default = known[key].default
+            default: Any = known[key].default
             if isinstance(default, bool):
                 if not isinstance(value, bool):
                     raise PlantError(f'{key} = {value!r}: must be a bool')
@@ -220,9 +218,3 @@ class PlantParams:
     def replace(self, **changes: Any) -> PlantParams:
         """Return a validated copy with some fields changed."""
         return dataclasses.replace(self, **changes).validate()
-
-    def to_array(self) -> np.ndarray:
-        """Pack the values the numerical kernel needs (see ``model.P_*`` indices)."""
-        from hydraulic_plant_sim import model
-
-        return model.pack_params(self)

@@ -10,13 +10,17 @@ second variant, for example a 2-DOF arm, implements the same three calls.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 from hydraulic_plant_sim.sensors import Measurement
 
 
+@runtime_checkable
 class Plant(Protocol):
     """A sampled plant (module docstring).
+
+    ``isinstance(obj, Plant)`` checks that the members exist, not their signatures; mypy
+    checks those.
 
     Attributes:
         period: the sample period T [s].

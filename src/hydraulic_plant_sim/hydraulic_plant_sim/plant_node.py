@@ -4,24 +4,28 @@ Publishes ``encoder`` (vdc_interfaces/Encoder), ``pressures`` (ChamberPressures)
 lock-step mode, ``/clock``; subscribes ``valve_command`` (ValveCommand). A hardware bridge
 replaces this node by publishing and subscribing the same topics and types.
 
-Modes (parameter ``sim.mode``):
+Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.yaml``,
+declared through ``vdc_ros_common.params.declare_common``):
 
 * ``lockstep``: simulated time. Tick k publishes /clock = k T and the samples stamped k T,
   then waits for the command stamped k T, integrates one period and goes on. Nothing
   depends on CPU load; the run ends after ``sim.duration`` and the node exits. Tick 0 waits
-  until ``sim.required_subscribers`` (``topic=count``) are in the graph.
+  until ``sim.required_subscribers`` (``topic=count``) have been in the graph for 0.5 s
+  without a break (``vdc_common.start_gate.StartGate``).
 * ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
   command held and publishes the samples. A command older than ``sim.command_timeout``
   counts as 0 V (the valve's dead-man).
 
-Fail-safes: a command that is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is
-rejected, counted and replaced by 0 V (in lock-step the tick still advances, at 0 V). The
-dead-man engaging and releasing, and each rejected command, are reported on
-``/diagnostics`` (with the command's age when the dead-man engaged), and once a second with
-the counters. Only ``sim.command_timeout`` may change at run time; it is validated as at
-start-up.
+Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.ZERO``): a command that
+is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is rejected, counted and replaced
+by 0 V (in lock-step the tick still advances, at 0 V). The dead-man engaging and
+releasing, and each rejected command, are reported on ``/diagnostics`` (with the command's
+age when the dead-man engaged), and once a second with the counters. Only
+``sim.command_timeout`` may change at run time; it is validated as at start-up.
 
-Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml``
+Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml
+--params-file config/common.yaml`` (common.yaml after the node's file, so that ``-p``
+overrides win: ``vdc_bringup.graph``)
 """
 
 from __future__ import annotations
@@ -39,28 +43,32 @@ from rosgraph_msgs.msg import Clock
 
 from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
+from vdc_common.modes import Mode
+from vdc_common.start_gate import StartGate
+from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import flush_publishers, run_node
 from vdc_ros_common.params import (
     ParameterError,
+    declare_common,
     declare_tree,
     parse_required,
     validate_changes,
 )
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
+#: Default of ``sim.initial_angle`` [rad]: thesis (4.9), the sine starts at its 12 deg bias.
+#: The value in force comes from config/plant.yaml (read there by the emulator and the
+#: fault harness too).
+INITIAL_ANGLE = 0.20943951
 SIM_DEFAULTS = {
-    'sim.mode': 'lockstep',
-    'sim.control_period': 0.001,
     'sim.duration': 120.0,
-    'sim.initial_angle': 0.20943951,
+    'sim.initial_angle': INITIAL_ANGLE,
     'sim.command_timeout': 0.02,
     'sim.required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1'],
 }
 SIM_DESCRIPTIONS = {
-    'sim.mode': 'lockstep (simulated time, /clock) | realtime (wall clock, 1/period Hz)',
-    'sim.control_period': 'sample and control period T [s]',
     'sim.duration': 'simulated time to run, 0 = until stopped [s]',
     'sim.initial_angle': 'shaft angle at rest at t = 0 [rad]',
     'sim.command_timeout': 'real-time dead-man: older commands count as 0 V [s]',
@@ -90,16 +98,11 @@ class PlantSimNode(Node):
 
     def __init__(self) -> None:
         super().__init__('hydraulic_plant_sim')
+        self.mode, self.period = declare_common(self)
         defaults = {**SIM_DEFAULTS, **plant_defaults()}
         self.values = declare_tree(self, defaults, SIM_DESCRIPTIONS,
                                    read_only=[k for k in defaults if k != 'sim.command_timeout'])
         values = dict(self.values)
-        self.mode = str(values.pop('sim.mode'))
-        if self.mode not in ('lockstep', 'realtime'):
-            raise ParameterError(f'sim.mode = {self.mode!r}: must be lockstep or realtime')
-        self.period = float(values.pop('sim.control_period'))
-        if not 0.0 < self.period <= 0.1:
-            raise ParameterError(f'sim.control_period = {self.period}: must lie in (0, 0.1] s')
         duration = float(values.pop('sim.duration'))
         if duration < 0.0:
             raise ParameterError(f'sim.duration = {duration}: must be >= 0')
@@ -112,10 +115,13 @@ class PlantSimNode(Node):
         self.ticks = int(round(duration / self.period)) if duration > 0.0 else 0
         self.tick = 0
         self.done = False
-        self.rejected = 0
-        self.deadman_events = 0
+        self.out_of_turn = 0  # lock-step: commands not stamped with the awaited tick
         self.max_tick_gap = 0.0
-        self.deadman = True  # real time: 0 V until the first valid command
+        # Real time: 0 V until the first valid command (the guard's dead-man).
+        self.guard = ValveGuard(SafetyLimits(command_timeout=self.timeout,
+                                             voltage_limit=ValveCommand.VOLTAGE_LIMIT),
+                                OnReject.ZERO)
+        self.guard.enabled = True
         self.applied = 0.0
 
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
@@ -123,13 +129,11 @@ class PlantSimNode(Node):
                                                   topics.DATA_QOS)
         self.create_subscription(ValveCommand, topics.VALVE_COMMAND, self.on_command,
                                  topics.subscription_qos(self.mode))
-        self.command = 0.0
-        self.command_wall = -math.inf
         self.last_tick_wall: float | None = None
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             self.clock_pub = self.create_publisher(Clock, '/clock', topics.DATA_QOS)
             self.started = False
-            self.ready_since: float | None = None
+            self.gate = StartGate()
             self.start_timer = self.create_timer(0.05, self.on_start_check)
         else:
             self.create_timer(self.period, self.on_realtime_tick)
@@ -141,17 +145,20 @@ class PlantSimNode(Node):
             f'{"unbounded" if self.ticks == 0 else f"{self.ticks} ticks"}')
 
     # ----------------------------------------------------------------- lock-step
+    @property
+    def rejected(self) -> int:
+        """Commands rejected: invalid ones (the guard's count) and, in lock-step, out of turn."""
+        return self.guard.rejected + self.out_of_turn
+
+    @property
+    def deadman(self) -> bool:
+        """The dead-man holds the valve at 0 V (real time; True until the first command)."""
+        return self.guard.deadman
+
     def on_start_check(self) -> None:
         """Start tick 0 once the required subscribers have been in the graph for 0.5 s."""
         missing = {t: n for t, n in self.required.items() if self.count_subscribers(t) < n}
-        if missing:
-            self.ready_since = None
-            return
-        now = time.monotonic()
-        if self.ready_since is None:
-            self.ready_since = now
-            return
-        if now - self.ready_since < 0.5:
+        if not self.gate.update(not missing, time.monotonic()):
             return
         self.start_timer.cancel()
         self.started = True
@@ -167,6 +174,8 @@ class PlantSimNode(Node):
     def apply_parameters(self, values: dict[str, Any]) -> None:
         """Run-time change of ``sim.command_timeout`` (the others are read-only)."""
         self.timeout = command_timeout(values['sim.command_timeout'])
+        self.guard.limits = dataclasses.replace(self.guard.limits,
+                                                command_timeout=self.timeout).validate()
 
     def on_summary(self) -> None:
         """Once a second: the fail-safe counters on /diagnostics."""
@@ -177,7 +186,7 @@ class PlantSimNode(Node):
     def counters(self) -> dict[str, object]:
         """Diagnostic values of the valve fail-safes."""
         return {'applied voltage [V]': self.applied, 'rejected commands [-]': self.rejected,
-                'dead-man events [-]': self.deadman_events, 'ticks [-]': self.tick,
+                'dead-man events [-]': self.guard.deadman_events, 'ticks [-]': self.tick,
                 'longest tick interval [s]': self.max_tick_gap}
 
     def on_command(self, msg: ValveCommand) -> None:
@@ -187,22 +196,16 @@ class PlantSimNode(Node):
         by 0 V. In real time the dead-man keeps timing the last valid command.
         """
         voltage = msg.voltage
-        if not (math.isfinite(voltage) and abs(voltage) <= ValveCommand.VOLTAGE_LIMIT):
-            self.rejected += 1
+        if not self.guard.on_command(voltage, time.monotonic()):
             self.diagnostics.publish(
                 diagnostics.WARN, f'rejected command {voltage!r} V: not in '
                 f'[-{ValveCommand.VOLTAGE_LIMIT:g}, {ValveCommand.VOLTAGE_LIMIT:g}] V; 0 V',
                 self.counters())
-            if self.mode == 'realtime':
-                self.command = 0.0
-                return
             voltage = 0.0
-        if self.mode == 'realtime':
-            self.command = voltage
-            self.command_wall = time.monotonic()
-            return
+        if self.mode is Mode.REALTIME:
+            return  # on_realtime_tick applies what the guard lets through
         if not self.started or self.done or to_ns(msg.header.stamp) != self.tick * self.period_ns:
-            self.rejected += 1
+            self.out_of_turn += 1
             return
         self.applied = voltage
         self.plant.step(voltage)
@@ -236,12 +239,11 @@ class PlantSimNode(Node):
         self.last_tick_wall = now
         self.max_tick_gap = max(self.max_tick_gap, elapsed)
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
-        age = now - self.command_wall
-        fresh = age <= self.timeout
-        if fresh == self.deadman:  # the dead-man engages or releases
-            self.deadman = not fresh
-            if self.deadman:
-                self.deadman_events += 1
+        was = self.guard.deadman
+        applied = self.guard.output(now)
+        if self.guard.deadman != was:  # the dead-man engages or releases
+            if self.guard.deadman:
+                age = self.guard.command_age(now)
                 if math.isfinite(age):
                     text = f'dead-man: last valid command {age * 1e3:.1f} ms old, valve at 0 V'
                     self.get_logger().warning(text)
@@ -250,7 +252,7 @@ class PlantSimNode(Node):
             else:
                 self.diagnostics.publish(diagnostics.OK, 'valid commands again',
                                          self.counters())
-        self.applied = self.command if fresh else 0.0
+        self.applied = applied
         self.plant.advance(self.applied, dt)
         self.tick += 1
         self.publish_samples(self.get_clock().now().nanoseconds)

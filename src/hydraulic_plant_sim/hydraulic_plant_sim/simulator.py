@@ -10,9 +10,8 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from hydraulic_plant_sim import model
+from hydraulic_plant_sim.model import Array
 from hydraulic_plant_sim.params import PlantError, PlantParams
 from hydraulic_plant_sim.sensors import Measurement, SensorModel
 
@@ -44,7 +43,7 @@ class HydraulicPlant:
         return self._period
 
     @property
-    def packed(self) -> np.ndarray:
+    def packed(self) -> Array:
         """The packed parameter vector of ``model`` (read-only use)."""
         return self._p
 
@@ -79,7 +78,8 @@ class HydraulicPlant:
         Pressures [Pa] (gauge), angles [rad], angular velocities [rad/s], the spool
         position [V] and its rate [V/s].
         """
-        return {name: float(v) for name, v in zip(self.STATE_NAMES, self.x, strict=True)}
+        values: list[float] = self.x.tolist()
+        return dict(zip(self.STATE_NAMES, values, strict=True))
 
     @property
     def theta(self) -> float:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hydraulic_plant_sim import HydraulicPlant, PlantParams, model
-from hydraulic_plant_sim import integrator_scenario as ref
+from hydraulic_plant_sim import integrator_scenario as scenario
 from hydraulic_plant_sim._jit import JIT_ENABLED, python_version
 from vdc_common.units import DEG
 
@@ -138,10 +138,10 @@ def test_backlash_gap_is_crossed_without_moving_the_shaft(params):
 
 
 def test_integrator_matches_solve_ivp_radau(params):
-    # Reference scenario (hydraulic_plant_sim.integrator_scenario), 0.3 s, Radau rtol 1e-10.
-    fixed = ref.run_fixed_step(params, 0.3)
-    tight = ref.run_solve_ivp(params, 0.3, method='Radau', rtol=1e-10, atol_scale=1e-10)
-    err = ref.scaled_max_error(fixed, tight)
+    # The integrator check scenario (integrator_scenario), 0.3 s, against Radau rtol 1e-10.
+    fixed = scenario.run_fixed_step(params, 0.3)
+    tight = scenario.run_solve_ivp(params, 0.3, method='Radau', rtol=1e-10, atol_scale=1e-10)
+    err = scenario.scaled_max_error(fixed, tight)
     # Measured 2026-12-13: p 4e-4 bar, phi 3e-6 deg, theta 1e-7 deg, w 5e-6 deg/s.
     assert err[model.S_PA] < 5e-3 and err[model.S_PB] < 5e-3  # [bar]
     assert err[model.S_PHI] < 3e-5  # [deg]

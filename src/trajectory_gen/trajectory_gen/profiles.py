@@ -8,6 +8,7 @@ noise.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -219,7 +220,7 @@ class MultiSine:
         return (theta, omega, alpha)
 
 
-PROFILES = {
+PROFILES: dict[str, Callable[..., Profile]] = {
     'sine': ThesisSine,
     'step': Step,
     'smooth_step': SmoothStep,
@@ -238,7 +239,7 @@ def make_profile(kind: str, **params: object) -> Profile:
         raise ProfileError(f'profile {kind!r} unknown; choose one of {sorted(PROFILES)}')
     cls = PROFILES[kind]
     try:
-        profile = cls(**params)  # type: ignore[arg-type]
+        profile = cls(**params)
     except TypeError as exc:
         raise ProfileError(f'{kind}: {exc}') from None
     return profile.validate()

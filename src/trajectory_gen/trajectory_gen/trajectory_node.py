@@ -1,5 +1,7 @@
 """ROS 2 node: publishes the reference (vdc_interfaces/Reference) from a profile.
 
+Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.yaml``,
+declared through ``vdc_ros_common.params.declare_common``).
 Lock-step (``mode: lockstep``, with ``use_sim_time``): on each /clock tick k it publishes
 the references up to tick k + ``lookahead``, each evaluated at exactly t = i T (as the
 offline loop does) and stamped i T. The lookahead (default 1) saves the controller a hop of
@@ -14,7 +16,9 @@ a clipped sample carries its ``LIMITED_*`` bits and is counted, logged and repor
 ``/diagnostics``. The profile and the limits may change at run time (``ros2 param set``):
 the candidate goes through the same validation and scan, or is refused.
 
-Run: ``ros2 run trajectory_gen trajectory_gen --ros-args --params-file config/trajectory.yaml``
+Run: ``ros2 run trajectory_gen trajectory_gen --ros-args --params-file config/trajectory.yaml
+--params-file config/common.yaml`` (common.yaml after the node's file, so that ``-p``
+overrides win: ``vdc_bringup.graph``)
 """
 
 from __future__ import annotations
@@ -29,28 +33,30 @@ from rosgraph_msgs.msg import Clock
 
 from trajectory_gen.limits import ReferenceLimiter, ReferenceLimits, check_profile
 from trajectory_gen.profiles import PROFILES, Profile, ProfileError, make_profile
+from vdc_common.modes import Mode
 from vdc_common.units import NS_PER_S
 from vdc_interfaces.msg import Reference
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
-from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
+from vdc_ros_common.params import (
+    ParameterError,
+    declare_common,
+    declare_tree,
+    validate_changes,
+)
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 NODE_DEFAULTS: dict[str, Any] = {
     'profile': 'sine',
-    'mode': 'lockstep',
-    'control_period': 0.001,
     'lookahead': 1,
     'duration': 0.0,
     'check_horizon': 300.0,
     **{f'limits.{f.name}': getattr(ReferenceLimits(), f.name)
        for f in dataclasses.fields(ReferenceLimits)},
 }
-READ_ONLY = ('mode', 'control_period', 'lookahead', 'duration', 'check_horizon')
+READ_ONLY = ('lookahead', 'duration', 'check_horizon')
 DESCRIPTIONS = {
     'profile': f'profile kind: {" | ".join(PROFILES)}',
-    'mode': 'lockstep (driven by /clock) | realtime (wall-clock timer)',
-    'control_period': 'reference sample period T [s]',
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
     'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
     'check_horizon': 'start-up scan of the profile against the limits if unbounded [s]',
@@ -76,16 +82,13 @@ class TrajectoryNode(Node):
 
     def __init__(self) -> None:
         super().__init__('trajectory_gen')
+        self.mode, self.period = declare_common(self)
         self.values = declare_tree(self, {**NODE_DEFAULTS, **profile_defaults()}, DESCRIPTIONS,
                                    read_only=READ_ONLY)
         values = self.values
-        self.period = float(values['control_period'])
-        if not 0.0 < self.period <= 0.1:
-            raise ParameterError(f'control_period = {self.period}: must lie in (0, 0.1] s')
         self.lookahead = int(values['lookahead'])
         if self.lookahead < 0:
             raise ParameterError(f'lookahead = {self.lookahead}: must be >= 0')
-        self.mode = str(values['mode'])
         duration = float(values['duration'])
         if duration < 0.0:
             raise ParameterError(f'duration = {duration}: must be >= 0')
@@ -97,12 +100,10 @@ class TrajectoryNode(Node):
         self.last_tick = int(round(duration / self.period)) - 1 if duration > 0.0 else None
         self.next_tick = 0
         self.pub = self.create_publisher(Reference, topics.REFERENCE, topics.DATA_QOS)
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             self.create_subscription(Clock, '/clock', self.on_clock, topics.DATA_QOS)
-        elif self.mode == 'realtime':
-            self.create_timer(self.period, self.on_timer)
         else:
-            raise ParameterError(f'mode = {self.mode!r}: must be lockstep or realtime')
+            self.create_timer(self.period, self.on_timer)
         self.diagnostics = diagnostics.Diagnostics(self)
         self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.reported_clipped = 0

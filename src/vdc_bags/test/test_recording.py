@@ -14,6 +14,7 @@ from vdc_bags.recording import (
     parse_rates,
     rate_for,
 )
+from vdc_common.runlog import RunLog
 
 
 def cdr(stamp_ns: int, payload: bytes = b'\x00' * 16) -> bytes:
@@ -54,11 +55,11 @@ def test_rates_parse_and_match_namespaced_topics():
             parse_rates([bad])
 
 
-def small_log(n: int = 6000) -> dict:
+def small_log(n: int = 6000) -> RunLog:
     t = np.arange(n) * 1e-3
     keys = ('theta_d', 'omega_d', 'theta', 'u', 'u_d', 'saturated', 'theta_b1', 'theta_b2',
             'theta_b3', 'p_a', 'p_b', 'p_s', 'omega_est')
-    return {'t': t, **{k: np.sin(t + i) for i, k in enumerate(keys)}}
+    return RunLog.from_mapping({'t': t, **{k: np.sin(t + i) for i, k in enumerate(keys)}})
 
 
 def test_recover_rebuilds_a_killed_bag(tmp_path, capsys):
@@ -78,7 +79,7 @@ def test_recover_rebuilds_a_killed_bag(tmp_path, capsys):
     assert 0 < counts['/encoder'] < complete['/encoder']
     assert set(counts) == set(complete)
     log = bagio.read_run(bag)
-    assert np.allclose(log['theta'], np.sin(np.arange(len(log['t'])) * 1e-3 + 2))
+    assert np.allclose(log.theta, np.sin(np.arange(len(log)) * 1e-3 + 2))
     assert recover.main([str(bag)]) == 0  # complete now: nothing to do
     assert 'bag is complete' in capsys.readouterr().out
 

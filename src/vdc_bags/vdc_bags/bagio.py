@@ -5,11 +5,10 @@ file, or a directory whose ``metadata.yaml`` is missing (a recorder that was kil
 read record by record with the mcap library and mcap_ros2's decoder, up to the last complete
 record. Topics nobody asked for, or whose schema cannot be decoded, are skipped.
 
-``read_run`` rebuilds, per control tick, the signals the metrics need from
-``controller_status`` (reference, measurement, command, estimates, timing), ``pressures``
-and ``reference``, under the names the offline experiment's logs use. Periods the
-controller held at 0 V (``law_held``: stale or NaN inputs) carry no tracking data and are
-left out.
+``read_run`` rebuilds, per control tick, the run log (``vdc_common.runlog.RunLog``, the
+type the offline loop returns) from ``controller_status`` (reference, measurement, command,
+the law's terms by name, timing), ``pressures`` and ``reference``. Periods the controller
+held at 0 V (``law_held``: stale or NaN inputs) carry no tracking data and are left out.
 """
 
 from __future__ import annotations
@@ -20,8 +19,9 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from rosbags.highlevel import AnyReader
+
+from vdc_common.runlog import RunLog
 
 STATUS = 'controller_status'
 PRESSURES = 'pressures'
@@ -171,14 +171,36 @@ def stamp_ns(msg: Any) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
-FIELDS = ('t', 'theta_d', 'omega_d', 'theta', 'error', 'u', 'u_d', 'saturated', 'theta_b1',
-          'theta_b2', 'theta_b3', 'omega_est', 'p_a', 'p_b', 'p_s', 'latency', 'period')
+THETA_B_TERMS = ('theta_b_1', 'theta_b_2', 'theta_b_3')
 
 
-def read_run(path: Path | str, progress: Progress | None = None) -> dict[str, np.ndarray]:
-    """Per-tick arrays of a recorded run, ordered by stamp, in one pass over the bag.
+def _theta_b(msg: Any, cache: dict[tuple[str, ...], tuple[int | None, ...]]
+             ) -> tuple[float, float, float]:
+    """theta_b_1..3 of a status message, by term name (NaN for a term the law lacks).
 
-    Keys: ``FIELDS`` (SI units). Ticks without a pressure or reference message get NaN.
+    A status recorded before the terms existed (``float64[3] theta_b``) is read too.
+    """
+    names = getattr(msg, 'term_names', None)
+    if names is None:
+        old = msg.theta_b
+        return float(old[0]), float(old[1]), float(old[2])
+    key = tuple(names)
+    index = cache.get(key)
+    if index is None:
+        position = {name: i for i, name in enumerate(key)}
+        index = cache[key] = tuple(position.get(name) for name in THETA_B_TERMS)
+    values = msg.term_values
+    i1, i2, i3 = index
+    nan = math.nan
+    return (nan if i1 is None else float(values[i1]), nan if i2 is None else float(values[i2]),
+            nan if i3 is None else float(values[i3]))
+
+
+def read_run(path: Path | str, progress: Progress | None = None) -> RunLog:
+    """The run log of a recorded run, ordered by stamp, in one pass over the bag.
+
+    Ticks without a pressure or reference message get NaN there; the true state is NaN (no
+    sensor gives it), and so is a term the law did not publish.
 
     Raises:
         BagError: when the bag has no controller_status messages.
@@ -194,25 +216,25 @@ def read_run(path: Path | str, progress: Progress | None = None) -> dict[str, np
     if not status:
         raise BagError(f'{path}: no {STATUS} messages')
     stamps = sorted(status)
-    log = {key: np.full(len(stamps), math.nan) for key in FIELDS}
+    log = RunLog.nan(len(stamps))
+    cache: dict[tuple[str, ...], tuple[int | None, ...]] = {}
     for i, stamp in enumerate(stamps):
         m = status[stamp]
-        log['t'][i] = stamp * 1e-9
-        log['theta_d'][i] = m.reference_angle
-        log['theta'][i] = m.measured_angle
-        log['error'][i] = m.error
-        log['u'][i] = m.command
-        log['u_d'][i] = m.command_before_inverse
-        log['saturated'][i] = 1.0 if m.saturated else 0.0
-        for j in range(3):
-            log[f'theta_b{j + 1}'][i] = m.theta_b[j]
-        log['omega_est'][i] = m.velocity_estimate
-        log['latency'][i] = m.latency
-        log['period'][i] = m.period
+        log.t[i] = stamp * 1e-9
+        log.theta_d[i] = m.reference_angle
+        log.theta[i] = m.measured_angle
+        log.error[i] = m.error
+        log.u[i] = m.command
+        log.u_d[i] = m.command_before_inverse
+        log.saturated[i] = 1.0 if m.saturated else 0.0
+        log.theta_b1[i], log.theta_b2[i], log.theta_b3[i] = _theta_b(m, cache)
+        log.omega_est[i] = m.velocity_estimate
+        log.latency[i] = m.latency
+        log.period[i] = m.period
         p = pressures.get(stamp)
         if p is not None:
-            log['p_a'][i], log['p_b'][i], log['p_s'][i] = p.chamber_a, p.chamber_b, p.supply
+            log.p_a[i], log.p_b[i], log.p_s[i] = p.chamber_a, p.chamber_b, p.supply
         r = references.get(stamp)
         if r is not None:
-            log['omega_d'][i] = r.velocity
+            log.omega_d[i] = r.velocity
     return log

@@ -6,7 +6,8 @@ replayed when the bag has it; otherwise, with ``publish_clock``, the node publis
 time on ``/clock`` so that sim-time nodes follow the replay.
 
 Options: ``rate``, ``loop``, ``topics`` (keep only these; empty = all), ``start_offset``
-[s into the bag], ``wait_for_subscribers`` (subscribers each topic needs before the start).
+[s into the bag], ``wait_for_subscribers`` (subscribers each topic needs, for 0.5 s in a
+row, before the start: ``vdc_common.start_gate.StartGate``).
 
 Open-loop re-run of a controller (``pace_topic``): the messages are grouped by their stamp
 (header stamp, or the /clock value), and the replay sends tick k's group only after it has
@@ -30,6 +31,7 @@ from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from vdc_bags.recorder_node import message_class
+from vdc_common.start_gate import StartGate
 from vdc_interfaces.msg import ValveCommand
 from vdc_ros_common import topics
 from vdc_ros_common.node_main import flush_publishers, run_node
@@ -95,7 +97,7 @@ class ReplayNode(Node):
                                      topics.DATA_QOS)
         self.index = 0
         self.started = False
-        self.ready_since: float | None = None
+        self.gate = StartGate()
         self.start_wall = 0.0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.001, self.pump, clock=steady)
@@ -140,13 +142,8 @@ class ReplayNode(Node):
         """Publish every message that is due (by time, or by pace)."""
         if not self.started:
             now = time.monotonic()
-            if not self.ready():
-                self.ready_since = None
-                return
-            if self.ready_since is None:
-                self.ready_since = now
-            if now - self.ready_since < 0.5:
-                return  # let DDS finish matching the readers the graph already shows
+            if not self.gate.update(self.ready(), now):
+                return  # 0.5 s more: let DDS finish matching the readers the graph shows
             self.started = True
             self.start_wall = now
         first = self.messages[0][1]

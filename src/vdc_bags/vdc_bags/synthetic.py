@@ -1,8 +1,10 @@
 """Write a run log as a rosbag2 (MCAP) bag without ROS: synthetic bags with known answers.
 
 The suite's message definitions are read from ``src/vdc_interfaces/msg`` (or the installed
-share) and registered in rosbags' type store, so the messages are the real CDR layout.
-Used by the analysis tests and the analysis benchmark.
+share) and registered in rosbags' type store, so the messages are the real CDR layout of
+the current definitions. The status carries the term names and units of the chosen law
+(``vdc_controller.registry``), as the controller node publishes them. Used by the analysis
+tests and the analysis benchmark.
 """
 
 from __future__ import annotations
@@ -14,6 +16,9 @@ from typing import Any
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from vdc_common.runlog import RunLog
+from vdc_controller import presets, registry
 
 MSG_DIR = Path(__file__).resolve().parents[2] / 'vdc_interfaces' / 'msg'
 MESSAGES = ('Encoder', 'ChamberPressures', 'ValveCommand', 'Reference', 'ControllerStatus')
@@ -33,26 +38,40 @@ def typestore() -> Any:
     return store
 
 
-def write_run(log: dict[str, np.ndarray], path: Path, period: float = 1e-3) -> Path:
-    """Write ``log`` (offline-experiment keys) as a lock-step bag at ``path``.
+def law_terms(law: str, period: float) -> tuple[str, list[str], list[str]]:
+    """Variant, term names and term units of ``law`` with its default parameters."""
+    instance = registry.make_law(law, presets.default_parameters(), period)
+    specs = instance.term_specs()
+    return instance.variant, [t.name for t in specs], [t.unit for t in specs]
+
+
+# RunLog fields published as the law's terms of the same name.
+TERM_FIELDS = {'theta_b_1': 'theta_b1', 'theta_b_2': 'theta_b2', 'theta_b_3': 'theta_b3'}
+
+
+def write_run(log: RunLog, path: Path, period: float = 1e-3, law: str = 'vdc_bsi') -> Path:
+    """Write ``log`` as a lock-step bag of ``law`` at ``path``.
 
     Every tick gets /clock, encoder, pressures, reference, valve_command and
-    controller_status, stamped and logged at t. Missing keys are written as NaN.
+    controller_status, stamped and logged at t. The status's error is theta_d - theta; of
+    the law's terms, ``theta_b_1..3`` come from the log and the others are NaN.
     """
     store = typestore()
     ns = store.types
     time_cls = ns['builtin_interfaces/msg/Time']
     header_cls = ns['std_msgs/msg/Header']
     nan = math.nan
+    variant, term_names, term_units = law_terms(law, period)
+    term_fields = [TERM_FIELDS.get(name) for name in term_names]
 
     def header(stamp: int) -> Any:
         return header_cls(stamp=time_cls(sec=stamp // 10**9, nanosec=stamp % 10**9),
                           frame_id='')
 
     def get(key: str, i: int) -> float:
-        return float(log[key][i]) if key in log else nan
+        return float(log[key][i])
 
-    n = len(log['t'])
+    n = len(log)
     writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     conns = {name: writer.add_connection(topic, msgtype, typestore=store) for name, topic,
@@ -79,20 +98,16 @@ def write_run(log: dict[str, np.ndarray], path: Path, period: float = 1e-3) -> P
                 acceleration=nan, limited=0),
             'valve': ns['vdc_interfaces/msg/ValveCommand'](header=h, voltage=get('u', i)),
             'status': ns['vdc_interfaces/msg/ControllerStatus'](
-                header=h, law=2, bsi_placement=2, tick=i, faults=0, law_held=False,
+                header=h, law=law, variant=variant, tick=i, faults=0, law_held=False,
                 rejected_inputs=0, stale_events=0, reference_angle=get('theta_d', i),
                 measured_angle=get('theta', i),
                 error=get('theta_d', i) - get('theta', i),
-                velocity_estimate=get('omega_est', i), required_velocity=nan,
-                required_acceleration=nan, required_torque=nan, required_force=nan,
-                pressure_force=nan, required_force_rate=nan, flow_function=nan,
-                valve_inverse_feasible=True, p_term=nan, i_term=nan, d_term=nan,
+                velocity_estimate=get('omega_est', i),
                 command_before_inverse=get('u_d', i), command=get('u', i),
                 saturated=bool(get('saturated', i) > 0.5),
-                theta_b=np.array([get('theta_b1', i), get('theta_b2', i),
-                                  get('theta_b3', i)]),
-                backlash_offset=0.0, estimates=np.full(11, nan), period=period,
-                jitter=0.0, latency=0.0),
+                term_names=term_names, term_units=term_units,
+                term_values=np.array([nan if f is None else get(f, i) for f in term_fields]),
+                period=period, jitter=0.0, latency=0.0),
         }
         for name, msg in msgs.items():
             writer.write(conns[name], stamp, store.serialize_cdr(msg, msg.__msgtype__))

@@ -4,10 +4,19 @@
     ros2 launch vdc_bringup thesis_experiment.launch.py target:=emulator   # bridge + emulator
     ros2 launch vdc_bringup thesis_experiment.launch.py target:=hardware mode:=realtime
 
-Arguments: law (pid | vdc | vdc_bsi | vdc_adaptive), mode (lockstep | realtime), duration
+Arguments: law (a name of ``vdc_controller.registry``), mode (lockstep | realtime), duration
 [s], bag (output directory; empty = bags/<date-time>), record (true | false), target
 (sim: the simulator node; emulator: the hardware bridge and the target emulator; hardware:
 the bridge alone, in front of the rig's I/O board), namespace.
+
+Every node gets ``config/common.yaml`` (the graph-wide ``mode`` and ``control_period``,
+``/**``) first, then its own file, then the launch's values, which launch_ros writes under
+the node's own name, so they come after ``/**`` and win (``vdc_bringup.graph`` explains the
+order rcl applies; on the command line, with ``-p``, common.yaml goes after the node's
+file); the ``mode`` argument overrides the common value for every node. The
+lock-step plant (or bridge) waits for the subscribers ``vdc_bringup.graph.
+launch_required_subscribers`` derives from ``record``, as the project's own launcher does,
+so ``record:=false`` does not wait for a recorder.
 The project's own launcher (vdc_bringup.graph, used by ``make demo``) starts the same
 processes with the same parameters where ``ros2 launch`` is not available.
 """
@@ -15,11 +24,12 @@ processes with the same parameters where ``ros2 launch`` is not available.
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
+from launch import LaunchContext, LaunchDescription
 from launch.actions import (
     DeclareLaunchArgument,
     ExecuteProcess,
     GroupAction,
+    OpaqueFunction,
     SetEnvironmentVariable,
 )
 from launch.conditions import IfCondition
@@ -27,10 +37,35 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution, Pyth
 from launch_ros.actions import Node, PushRosNamespace
 from launch_ros.substitutions import FindPackagePrefix
 
+from vdc_bringup.graph import launch_required_subscribers
+from vdc_controller import registry
+
+
+def rig_nodes(context: LaunchContext, config: str) -> list[Node]:
+    """The plant or the bridge, waiting for the subscribers ``record`` implies."""
+    mode = LaunchConfiguration('mode')
+    duration = LaunchConfiguration('duration')
+    target = LaunchConfiguration('target').perform(context)
+    required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
+    common = os.path.join(config, 'common.yaml')
+    if target == 'sim':
+        return [Node(package='hydraulic_plant_sim', executable='plant_sim',
+                     name='hydraulic_plant_sim',
+                     parameters=[common, os.path.join(config, 'plant.yaml'),
+                                 {'mode': mode, 'sim.duration': duration,
+                                  'sim.required_subscribers': required}])]
+    if target in ('emulator', 'hardware'):
+        return [Node(package='vdc_hardware_bridge', executable='hardware_bridge',
+                     name='hardware_bridge',
+                     parameters=[common, os.path.join(config, 'bridge.yaml'),
+                                 {'mode': mode, 'required_subscribers': required}])]
+    raise ValueError(f'target:={target!r}: must be sim, emulator or hardware')
+
 
 def generate_launch_description() -> LaunchDescription:
     """Plant or bridge (+ emulator), trajectory, controller and recorder."""
     config = os.path.join(get_package_share_directory('vdc_bringup'), 'config')
+    common = os.path.join(config, 'common.yaml')
     law = LaunchConfiguration('law')
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
@@ -38,20 +73,17 @@ def generate_launch_description() -> LaunchDescription:
     sim_time = {'use_sim_time': lockstep}
     target = LaunchConfiguration('target')
 
-    def target_is(*names: str) -> IfCondition:
-        return IfCondition(PythonExpression(["'", target, f"' in {names!r}"]))
-
-    required = ['encoder=2', 'pressures=2', 'valve_command=2', 'reference=2',
-                'controller_status=1', '/clock=5']
     args = [
         DeclareLaunchArgument('law', default_value='vdc_bsi',
-                              description='pid | vdc | vdc_bsi | vdc_adaptive'),
+                              description=' | '.join(registry.names())),
         DeclareLaunchArgument('mode', default_value='lockstep',
                               description='lockstep | realtime'),
         DeclareLaunchArgument('duration', default_value='120.0',
                               description='simulated seconds [s]'),
         DeclareLaunchArgument('bag', default_value='', description='bag directory'),
-        DeclareLaunchArgument('record', default_value='true'),
+        DeclareLaunchArgument('record', default_value='true',
+                              description='true | false: record a bag (the lock-step start '
+                                          'waits for the recorder only if true)'),
         DeclareLaunchArgument('target', default_value='sim',
                               description='sim | emulator (bridge + emulator) | hardware'),
         DeclareLaunchArgument('namespace', default_value=''),
@@ -59,31 +91,22 @@ def generate_launch_description() -> LaunchDescription:
     nodes = GroupAction([
         PushRosNamespace(LaunchConfiguration('namespace')),
         Node(package='vdc_bags', executable='recorder', name='recorder',
-             parameters=[{'output': LaunchConfiguration('bag')}, sim_time],
+             parameters=[common, {'output': LaunchConfiguration('bag')}, sim_time],
              condition=IfCondition(LaunchConfiguration('record'))),
         Node(package='vdc_controller', executable='vdc_controller', name='vdc_controller',
-             parameters=[os.path.join(config, 'controller.yaml'),
+             parameters=[common, os.path.join(config, 'controller.yaml'),
                          {'law': law, 'mode': mode}, sim_time]),
         Node(package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
-             parameters=[os.path.join(config, 'trajectory.yaml'),
+             parameters=[common, os.path.join(config, 'trajectory.yaml'),
                          {'mode': mode, 'duration': duration}, sim_time]),
-        Node(package='hydraulic_plant_sim', executable='plant_sim',
-             name='hydraulic_plant_sim',
-             parameters=[os.path.join(config, 'plant.yaml'),
-                         {'sim.mode': mode, 'sim.duration': duration,
-                          'sim.required_subscribers': required}],
-             condition=target_is('sim')),
-        Node(package='vdc_hardware_bridge', executable='hardware_bridge',
-             name='hardware_bridge',
-             parameters=[os.path.join(config, 'bridge.yaml'),
-                         {'mode': mode, 'required_subscribers': required}],
-             condition=target_is('emulator', 'hardware')),
+        OpaqueFunction(function=rig_nodes, kwargs={'config': config}),
         ExecuteProcess(
             cmd=[PathJoinSubstitution([FindPackagePrefix('vdc_hardware_bridge'), 'lib',
                                        'vdc_hardware_bridge', 'rig_emulator']),
                  '--mode', mode, '--duration', duration,
                  '--plant-config', os.path.join(config, 'plant.yaml')],
-             output='screen', condition=target_is('emulator')),
+             output='screen',
+             condition=IfCondition(PythonExpression(["'", target, "' == 'emulator'"]))),
     ])
     # UDP only: a killed subscriber must not stall a publisher (README, fail-safes).
     transports = SetEnvironmentVariable('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')

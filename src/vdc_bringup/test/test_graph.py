@@ -15,9 +15,10 @@ if not os.environ.get('CI'):
     # Outside CI, a checkout without ROS skips these; in CI a missing ROS is a failure.
     pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
 
+from hydraulic_plant_sim import HydraulicPlant  # noqa: E402
 from vdc_bags import bagio  # noqa: E402
 from vdc_bringup import graph  # noqa: E402
-from vdc_controller.presets import make_controller  # noqa: E402
+from vdc_controller import registry  # noqa: E402
 from vdc_experiments import closed_loop, config  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -86,9 +87,11 @@ def test_two_lock_step_runs_record_identical_messages(bags):
 @pytest.mark.parametrize('law, name', [('vdc_adaptive', 'first'), ('pid', 'pid')])
 def test_lock_step_run_matches_the_offline_run(bags, law, name):
     log = bagio.read_run(bags[name])
-    controller = make_controller(law, config.controller_parameters(), 1e-3)
-    offline = closed_loop.run(controller, config.plant_params(), config.reference_profile(),
-                              DURATION)
+    period = config.common_parameters()['control_period']
+    controller = registry.make_law(law, config.controller_parameters(), period)
+    profile = config.reference_profile()
+    plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=period)
+    offline = closed_loop.run(controller, plant, profile, DURATION)
     for key in ('theta_d', 'theta', 'error', 'u', 'u_d', 'p_a', 'p_b'):
         assert np.max(np.abs(log[key] - offline[key])) <= 1e-9, key
     if law != 'pid':
@@ -113,6 +116,32 @@ def test_bad_parameter_stops_the_node_with_a_clear_message(tmp_path, node, overr
     output = result.stdout + result.stderr
     assert words in output, output
     assert 'Traceback' not in output, output
+
+
+def test_lock_step_without_recorder_starts_and_completes(tmp_path):
+    # record false: the plant waits for graph.required_subscribers(False), no recorder.
+    g = graph.start_lockstep('vdc_bsi', DURATION, tmp_path / 'logs', bag=None)
+    try:
+        assert 'recorder' not in g.processes
+        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+    finally:
+        codes = g.stop()
+    assert all(code == 0 for code in codes.values()), (codes, {
+        name: g.tail(name, 40) for name, code in codes.items() if code != 0})
+    log = g.logs['plant'].read_text(errors='replace')
+    assert f'run complete: {TICKS} ticks' in log and ', 0 commands rejected' in log, log
+
+
+def test_every_node_gets_common_yaml_after_its_own_file():
+    # After the node's own file, so that a -p override beats the file (graph docstring;
+    # test_bad_parameter_stops_the_node_with_a_clear_message overrides file values).
+    common = str(config.CONFIG_DIR / 'common.yaml')
+    for node in ('plant', 'trajectory', 'controller', 'bridge', 'recorder'):
+        cmd = graph.node_command(node, {'mode': 'realtime'})
+        files = [cmd[i + 1] for i, arg in enumerate(cmd) if arg == '--params-file']
+        own = graph.NODES[node][2]
+        assert files == ([str(config.CONFIG_DIR / own)] if own else []) + [common], node
+        assert cmd[-2:] == ['-p', 'mode:=realtime']
 
 
 def test_namespace_and_remapping(tmp_path):

@@ -1,6 +1,6 @@
 """The main job: the thesis experiment on the node graph, recorded to bags, with a table.
 
-For each law (``pid``, ``vdc``, ``vdc_bsi``, ``vdc_adaptive``) it brings up the plant
+For each law (by default every law of ``vdc_controller.registry``) it brings up the plant
 simulator, trajectory generator, controller and recorder as separate processes in lock-step
 simulated time, runs the thesis sine for ``--duration`` seconds, shuts the graph down with
 SIGINT (the bags are finalised) and then computes the comparison table from the recorded
@@ -28,9 +28,8 @@ from pathlib import Path
 
 from vdc_bags import bagio
 from vdc_bringup import graph
-from vdc_experiments import offline
-
-LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
+from vdc_controller import registry
+from vdc_experiments.report import format_table, summarize
 
 
 def report_progress(law: str) -> Callable[[str], None]:
@@ -84,7 +83,7 @@ def summarize_bags(out: Path, laws: Sequence[str]) -> dict[str, dict[str, object
     summary: dict[str, dict[str, object]] = {}
     for law in laws:
         log = bagio.read_run(out / law)
-        entry = offline.summarize(log)
+        entry = summarize(log)
         entry['law'] = law
         entry['bag'] = str(out / law)
         entry['messages'] = bagio.topic_counts(out / law)
@@ -99,16 +98,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='simulated seconds per law (thesis: 120)')
     parser.add_argument('--out', type=Path, default=None,
                         help='output directory (default bags/<date-time>)')
-    parser.add_argument('--laws', default=','.join(LAWS), help='comma-separated laws')
+    parser.add_argument('--laws', default=','.join(registry.names()),
+                        help='comma-separated laws (default: every registered law)')
     parser.add_argument('--target', choices=('sim', 'emulator'), default='sim',
                         help='simulator node, or the target emulator through the bridge')
     args = parser.parse_args(argv)
     if not args.duration > 0.0:
         parser.error('--duration must be > 0')
     laws = [law for law in args.laws.split(',') if law]
-    unknown = sorted(set(laws) - set(LAWS))
+    unknown = sorted(set(laws) - set(registry.names()))
     if unknown:
-        parser.error(f'--laws: unknown {unknown}; choose from {LAWS}')
+        parser.error(f'--laws: unknown {unknown}; choose from {registry.names()}')
     out = args.out or Path(time.strftime('bags/%Y%m%d-%H%M%S'))
     if any((out / law).exists() for law in laws):
         parser.error(f'{out} already holds bags for these laws; choose another --out')
@@ -118,7 +118,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         run_law(law, args.duration, out, target=args.target)
     summary = summarize_bags(out, laws)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-    table = offline.format_table(summary)
+    table = format_table(summary)
     (out / 'results.md').write_text(table + '\n')
     print(table)
     print(f'\nbags and summary.json in {out} (computed from the recorded bags)')

@@ -3,7 +3,19 @@
 This does what ``launch/thesis_experiment.launch.py`` does on a normal ROS install, for
 environments without ``ros2 launch``: each node is its own process, started from its
 installed executable (``install/<pkg>/lib/<pkg>/<exe>``, where ``ros2 run`` looks) with
-the parameter files of ``config/``. Needs the ROS environment (``tools/rosenv``).
+the parameter files of ``config/``: the node's own file, then ``common.yaml`` (the
+graph-wide ``mode`` and ``control_period``, under ``/**``), then the ``-p`` overrides.
+
+The order matters: rcl keeps one entry per node pattern (``/**``, ``node_name``) at the
+position where the pattern first appears, a later entry winning, and ``-p`` overrides join
+the ``/**`` entry. With common.yaml first, every value of the node's own file would beat a
+``-p`` override of it (``-p sim.duration:=2.0`` silently ignored); after it, ``-p`` wins
+and common.yaml's two values cannot be overridden by a node file (none states them). The
+launch file passes common.yaml first instead: launch_ros writes its dict parameters under
+the node's own name, which then comes after ``/**``.
+
+Needs the ROS environment (``tools/rosenv``) to run nodes; ``required_subscribers`` and
+``launch_required_subscribers`` are pure, and the launch file calls them too.
 """
 
 from __future__ import annotations
@@ -16,6 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from vdc_common.modes import Mode
 from vdc_experiments import config
 
 NODES = {
@@ -49,11 +62,17 @@ def executable(package: str, name: str) -> Path:
 
 def node_command(node: str, params: dict[str, object] | None = None,
                  use_sim_time: bool = False, ros_args: list[str] | None = None) -> list[str]:
-    """Command line of one node: executable, --params-file, -p overrides."""
+    """Command line of one node: executable, --params-file (common.yaml last), -p overrides.
+
+    common.yaml goes after the node's file: rclpy applies the ``/**`` entries (where the
+    ``-p`` overrides land too) before the node's own, in the order the files came, so with
+    common.yaml first the node file's ``law`` would beat ``-p law:=...``.
+    """
     package, exe, params_file = NODES[node]
     cmd = [str(executable(package, exe)), '--ros-args']
     if params_file is not None:
         cmd += ['--params-file', str(config.CONFIG_DIR / params_file)]
+    cmd += ['--params-file', str(config.CONFIG_DIR / config.COMMON_FILE)]
     if use_sim_time:
         cmd += ['-p', 'use_sim_time:=true']
     for name, value in (params or {}).items():
@@ -62,6 +81,8 @@ def node_command(node: str, params: dict[str, object] | None = None,
                                    for v in value) + ']'
         elif isinstance(value, bool):
             text = 'true' if value else 'false'
+        elif isinstance(value, Mode):
+            text = value.value
         else:
             text = str(value)
         cmd += ['-p', f'{name}:={text}']
@@ -129,12 +150,13 @@ class Graph:
 
 
 def required_subscribers(record: bool) -> list[str]:
-    """What the plant waits for before tick 0, so that nothing is lost from tick 0 on.
+    """What the plant (or bridge) waits for before tick 0, so nothing is lost from tick 0 on.
 
     /clock counts every sim-time node's time source (trajectory, controller, recorder) plus
     the trajectory's own subscription and the recorder's: if tick 0's clock went out before
     the trajectory's subscription matched, reference 0 would never come and the lock-step
-    run would wait forever.
+    run would wait forever. Without the recorder (``record`` false) nothing waits for it.
+    The launch file derives its list here too (``launch_required_subscribers``).
     """
     extra = 1 if record else 0
     return [f'encoder={1 + extra}', f'pressures={1 + extra}', f'valve_command={1 + extra}',
@@ -142,20 +164,45 @@ def required_subscribers(record: bool) -> list[str]:
             f'/clock={3 + 2 * extra}']
 
 
+#: How ``launch`` reads a boolean launch argument (``launch.conditions.evaluate_condition``).
+_TRUE, _FALSE = ('true', '1'), ('false', '0')
+
+
+def launch_bool(name: str, text: str) -> bool:
+    """A boolean launch argument's text as ``IfCondition`` reads it (true/false/1/0).
+
+    Raises:
+        ValueError: naming the argument, for any other text.
+    """
+    value = text.strip().lower()
+    if value in _TRUE:
+        return True
+    if value in _FALSE:
+        return False
+    raise ValueError(f'{name}:={text!r}: must be true or false')
+
+
+def launch_required_subscribers(record: str) -> list[str]:
+    """The launch file's ``required_subscribers`` from its ``record`` argument text."""
+    return required_subscribers(launch_bool('record', record))
+
+
 def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
                    controller_params: dict[str, object] | None = None,
                    plant_params: dict[str, object] | None = None) -> Graph:
     """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode."""
     graph = Graph()
+    mode = Mode.LOCKSTEP
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)},
                                              use_sim_time=True), log_dir)
     graph.start('controller', node_command(
-        'controller', {'law': law, **(controller_params or {})}, use_sim_time=True), log_dir)
-    graph.start('trajectory', node_command('trajectory', {'duration': float(duration)},
-                                           use_sim_time=True), log_dir)
+        'controller', {'law': law, 'mode': mode, **(controller_params or {})},
+        use_sim_time=True), log_dir)
+    graph.start('trajectory', node_command('trajectory', {
+        'mode': mode, 'duration': float(duration)}, use_sim_time=True), log_dir)
     graph.start('plant', node_command('plant', {
-        'sim.mode': 'lockstep', 'sim.duration': float(duration),
+        'mode': mode, 'sim.duration': float(duration),
         'sim.required_subscribers': required_subscribers(bag is not None),
         **(plant_params or {})}), log_dir)
     return graph
@@ -164,31 +211,32 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
 def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None) -> Graph:
     """Start the graph on the wall clock (1 kHz plant timer), recorder first if ``bag``."""
     graph = Graph()
+    mode = Mode.REALTIME
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)}), log_dir)
-    graph.start('controller', node_command('controller', {'law': law, 'mode': 'realtime'}),
+    graph.start('controller', node_command('controller', {'law': law, 'mode': mode}),
                 log_dir)
     time.sleep(2.0)  # discovery: the recorder and controller subscribe before samples flow
-    graph.start('plant', node_command('plant', {'sim.mode': 'realtime',
+    graph.start('plant', node_command('plant', {'mode': mode,
                                                 'sim.duration': float(duration)}), log_dir)
     time.sleep(2.0)  # the plant holds 0 V at rest while it loads; the reference starts after
-    graph.start('trajectory', node_command('trajectory', {'mode': 'realtime'}), log_dir)
+    graph.start('trajectory', node_command('trajectory', {'mode': mode}), log_dir)
     return graph
 
 
-def emulator_command(mode: str, duration: float, bridge_port: int = 47001,
+def emulator_command(mode: Mode | str, duration: float, bridge_port: int = 47001,
                      port: int = 47002, loss: float = 0.0, seed: int = 0) -> list[str]:
     """Command line of the target emulator (not a ROS node: no --ros-args)."""
     package, exe, _ = NODES['emulator']
-    return [str(executable(package, exe)), '--mode', mode, '--duration', str(duration),
+    return [str(executable(package, exe)), '--mode', Mode.parse(mode).value,
+            '--duration', str(duration),
             '--bridge', f'127.0.0.1:{bridge_port}', '--port', str(port), '--loss', str(loss),
             '--seed', str(seed), '--plant-config', str(config.CONFIG_DIR / 'plant.yaml')]
 
 
 def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
-                 mode: str = 'lockstep', loss: float = 0.0, ports: tuple[int, int] = (47001,
-                                                                                      47002),
-                 controller: bool = True) -> Graph:
+                 mode: Mode | str = Mode.LOCKSTEP, loss: float = 0.0,
+                 ports: tuple[int, int] = (47001, 47002), controller: bool = True) -> Graph:
     """The graph with the hardware bridge and the target emulator in place of the plant.
 
     Lock-step: the emulator runs ``duration`` of simulated time and exits (wait for
@@ -196,7 +244,8 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
     seconds of wall time.
     """
     graph = Graph()
-    lockstep = mode == 'lockstep'
+    mode = Mode.parse(mode)
+    lockstep = mode is Mode.LOCKSTEP
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)},
                                              use_sim_time=lockstep), log_dir)

@@ -11,6 +11,7 @@ import dataclasses
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -101,7 +102,9 @@ class RunLog:
 
     def save(self, path: Path | str) -> None:
         """Write every field to a compressed ``.npz``."""
-        np.savez_compressed(path, **self.as_dict())
+        # (Any: numpy's stub types ``**kwds`` so that it would also match ``allow_pickle``.)
+        arrays: dict[str, Any] = self.as_dict()
+        np.savez_compressed(path, **arrays)
 
     def as_dict(self) -> dict[str, Array]:
         """``{field: array}`` (the arrays themselves, not copies)."""
@@ -120,7 +123,7 @@ class RunLog:
         value: Array = getattr(self, name)
         return value
 
-    def slice(self, start: int, stop: int) -> RunLog:
-        """Ticks ``start`` to ``stop`` (copies)."""
-        return dataclasses.replace(
-            self, **{name: getattr(self, name)[start:stop].copy() for name in self.field_names()})
+    def slice(self, start: int | None, stop: int | None, step: int = 1) -> RunLog:
+        """Ticks ``start`` to ``stop``, every ``step``-th (copies)."""
+        return dataclasses.replace(self, **{
+            name: getattr(self, name)[start:stop:step].copy() for name in self.field_names()})

@@ -1,6 +1,8 @@
-"""Fail-safes of the bridge: what voltage may reach the valve (no ROS; time passed in).
+"""The valve's fail-safes: what voltage may reach the valve (no ROS; time passed in).
 
-``ValveGuard.output(now)`` is the only way to a voltage for the target. It is 0 V unless
+One guard serves the three places a valve command ends: the hardware bridge, the
+simulator node (real time) and the target emulator (the I/O board's own dead-man).
+``ValveGuard.output(now)`` is the only way to a voltage for the valve. It is 0 V unless
 all of these hold:
 
 * the output is enabled (the lifecycle node is active);
@@ -9,16 +11,23 @@ all of these hold:
   ``clear()`` is called while the condition is gone;
 * the last valid command is at most ``command_timeout`` old (the dead-man).
 
-A command that is NaN, infinite or beyond +-``voltage_limit`` is rejected and counted; it
-also drops the output to 0 V at once (the last valid command is forgotten), so a bad value
-never reaches the valve and no older value is replayed in its place.
+A command that is NaN, infinite or beyond +-``voltage_limit`` is rejected and counted, so
+a bad value never reaches the valve. What happens to the output then is the guard's
+``OnReject`` rule, one per user:
+
+* ``FORGET`` (the bridge): the last valid command is forgotten, so the output drops to 0 V
+  at once and no older value is replayed in its place; the dead-man engages.
+* ``ZERO`` (the simulator node): 0 V takes the held command's place at once, while the
+  dead-man keeps timing the last valid command (it does not engage for a rejection).
+* ``KEEP`` (the emulated I/O board): the rejected datagram is ignored; the last valid
+  command stays in force until the dead-man timeout.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntFlag
+from enum import Enum, IntFlag
 
 
 class SafetyError(ValueError):
@@ -31,6 +40,14 @@ class Latch(IntFlag):
     NONE = 0
     SUPPLY_OVERPRESSURE = 1
     ANGLE_LIMIT = 2
+
+
+class OnReject(Enum):
+    """What a rejected command does to the output (module docstring)."""
+
+    FORGET = 'forget'
+    ZERO = 'zero'
+    KEEP = 'keep'
 
 
 @dataclass(frozen=True)
@@ -69,23 +86,44 @@ class SafetyLimits:
 
 
 class ValveGuard:
-    """The valve output's state machine (rules in the module docstring)."""
+    """The valve output's state machine (rules in the module docstring).
 
-    def __init__(self, limits: SafetyLimits) -> None:
+    Args:
+        limits: the fail-safe numbers (validated here).
+        on_reject: what a rejected command does to the output.
+
+    Attributes:
+        enabled: the output may be non-zero (the bridge's lifecycle; True elsewhere).
+        latched: the latched faults.
+        rejected: commands rejected so far.
+        deadman_events: times the dead-man engaged while enabled.
+        deadman: the dead-man held the output at 0 V at the last ``output()`` (True before
+            the first).
+    """
+
+    def __init__(self, limits: SafetyLimits, on_reject: OnReject = OnReject.FORGET) -> None:
         self.limits = limits.validate()
+        self.on_reject = on_reject
         self.enabled = False
         self.latched = Latch.NONE
         self.rejected = 0
         self.deadman_events = 0
+        self.deadman = True
         self._voltage = 0.0
         self._since: float | None = None
-        self._stale = True
+
+    def valid(self, voltage: float) -> bool:
+        """True for a finite command within +-``voltage_limit``."""
+        return math.isfinite(voltage) and abs(voltage) <= self.limits.voltage_limit
 
     def on_command(self, voltage: float, now: float) -> bool:
-        """A command arrived at ``now`` [s]; False (counted, output 0 V) if it is invalid."""
-        if not (math.isfinite(voltage) and abs(voltage) <= self.limits.voltage_limit):
+        """A command arrived at ``now`` [s]; False (counted, ``on_reject`` applied) if invalid."""
+        if not self.valid(voltage):
             self.rejected += 1
-            self._since = None
+            if self.on_reject is OnReject.FORGET:
+                self._since = None
+            elif self.on_reject is OnReject.ZERO:
+                self._voltage = 0.0
             return False
         self._voltage = voltage
         self._since = now
@@ -125,9 +163,9 @@ class ValveGuard:
     def output(self, now: float) -> float:
         """The voltage allowed to reach the valve at ``now`` [V]."""
         stale = self.stale(now)
-        if stale and not self._stale and self.enabled:
+        if stale and not self.deadman and self.enabled:
             self.deadman_events += 1
-        self._stale = stale
+        self.deadman = stale
         if not self.enabled or self.latched or stale:
             return 0.0
         return self._voltage

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
-from vdc_controller.presets import make_controller
+from vdc_controller.registry import make_law
 from vdc_controller.types import Reference, SensorSample
 from vdc_controller.vdc import ESTIMATE_NAMES
 
@@ -27,7 +27,7 @@ RHO = [2e3, 1e4, 2e2, 1e4, 1e-12, 1e-6, 1e-6, 1e-12, 1e-12, 1e-12, 1e-12]
 
 
 def controller(law: str, placement: str):
-    return make_controller(law, {'bsi_placement': placement, 'adaptation.rho': RHO}, T)
+    return make_law(law, {'bsi_placement': placement, 'adaptation.rho': RHO}, T)
 
 
 def assert_in_bounds(ctrl) -> None:
@@ -42,7 +42,7 @@ def assert_in_bounds(ctrl) -> None:
         for v, lo, hi in zip(ctrl.backlash_inverse.theta_b, gains.lower, gains.upper,
                              strict=True):
             assert lo <= v <= hi, (ctrl.backlash_inverse.theta_b, gains.lower, gains.upper)
-    motion = ctrl._motion_bsi
+    motion = ctrl.motion_backlash_inverse
     if motion is not None:
         m: MotionBacklashGains = cfg.motion_bsi
         assert 0.0 <= motion.c[0] <= m.c_max and -m.c_max <= motion.c[1] <= 0.0, motion.c
@@ -50,8 +50,7 @@ def assert_in_bounds(ctrl) -> None:
 
 def drive(ctrl, steps) -> None:
     for theta_d, omega_d, alpha_d, theta, p_a, p_b, p_s in steps:
-        ctrl.update(Reference(theta_d, omega_d, alpha_d), SensorSample(theta, p_a, p_b, p_s),
-                    T)
+        ctrl.update(Reference(theta_d, omega_d, alpha_d), SensorSample(theta, p_a, p_b, p_s))
         assert_in_bounds(ctrl)
 
 

@@ -120,14 +120,14 @@ def test_normalized_gradient_step_moves_against_the_error():
 def test_motion_inverse_moves_to_the_loaded_flank_at_the_rate_limit():
     gains = MotionBacklashGains(adapt=False, max_rate=0.5, torque_hysteresis=5.0)
     inv = MotionBacklashInverse(gains, 1e-3)
-    assert inv.offset_rate(2.0, 1e-3) == 0.0  # inside the hysteresis band: no flank yet
-    rate = inv.offset_rate(100.0, 1e-3)
+    assert inv.offset_rate(2.0) == 0.0  # inside the hysteresis band: no flank yet
+    rate = inv.offset_rate(100.0)
     assert rate == pytest.approx(0.5)
     for _ in range(100):
-        inv.offset_rate(100.0, 1e-3)
+        inv.offset_rate(100.0)
     assert inv.offset == pytest.approx(math.radians(gains.c_r0))
     for _ in range(100):
-        inv.offset_rate(-100.0, 1e-3)
+        inv.offset_rate(-100.0)
     assert inv.offset == pytest.approx(math.radians(gains.c_l0))
     assert inv.theta_b == (gains.c_r0, 1.0, gains.c_l0)
 
@@ -139,7 +139,7 @@ def test_motion_gaps_stay_in_their_box(steps):
     gains = MotionBacklashGains(gamma=(1.9, 1.9), k_ag=20.0)
     inv = MotionBacklashInverse(gains, 1e-3)
     for tau, error in steps:
-        inv.offset_rate(tau, 1e-3)
+        inv.offset_rate(tau)
         inv.adapt(error)
         assert 0.0 <= inv.c[0] <= gains.c_max
         assert -gains.c_max <= inv.c[1] <= 0.0

@@ -16,13 +16,13 @@ def sample(theta: float) -> SensorSample:
 
 def test_output_is_the_sum_of_4_3():
     gains = PidGains(kp=2.0, ki=3.0, kd=0.5)
-    pid = PidController(gains)
     dt = 1e-3
+    pid = PidController(gains, dt)
     integral = 0.0
     for k in range(10):
         theta = 0.001 * k * k * dt  # accelerating shaft
         ref = Reference(0.1, 0.2, 0.0)
-        out = pid.update(ref, sample(theta), dt)
+        out = pid.update(ref, sample(theta))
         error = 0.1 - theta
         integral += error * dt
         assert out.p_term == pytest.approx(2.0 * error)
@@ -32,13 +32,13 @@ def test_output_is_the_sum_of_4_3():
 
 
 def test_clamp_and_conditional_integration():
-    pid = PidController(PidGains(kp=100.0, ki=10.0, kd=0.0, u_max=10.0))
+    pid = PidController(PidGains(kp=100.0, ki=10.0, kd=0.0, u_max=10.0), 1e-3)
     for _ in range(1000):
-        out = pid.update(Reference(1.0, 0.0, 0.0), sample(0.0), 1e-3)
+        out = pid.update(Reference(1.0, 0.0, 0.0), sample(0.0))
     assert out.u == 10.0 and out.saturated
     assert out.i_term == 0.0  # frozen while saturated in the error's direction
     # Once the error reverses, the output leaves saturation at once: no wind-up.
-    out = pid.update(Reference(-0.01, 0.0, 0.0), sample(0.0), 1e-3)
+    out = pid.update(Reference(-0.01, 0.0, 0.0), sample(0.0))
     assert out.u == pytest.approx(100.0 * -0.01 + 10.0 * (-0.01 * 1e-3))
 
 

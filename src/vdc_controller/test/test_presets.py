@@ -10,8 +10,7 @@ import yaml
 from vdc_controller import presets
 from vdc_controller.backlash import BacklashInverseGains
 from vdc_controller.errors import ControllerError
-from vdc_controller.pid import PidController
-from vdc_controller.vdc import VdcController, VdcGains
+from vdc_controller.vdc import BsiPlacement, ForceRateSource, VdcGains
 
 CONFIG = Path(__file__).resolve().parents[3] / 'config' / 'controller.yaml'
 
@@ -49,16 +48,31 @@ def test_yaml_equals_code_defaults():
                 assert f'{section}.{f.name}' in flat, f'{section}.{f.name} missing in yaml'
 
 
-def test_laws_build_the_right_controllers():
+def test_vdc_laws_get_their_structure():
     flat = yaml_flat()
-    assert isinstance(presets.make_controller('pid', flat, 1e-3), PidController)
-    vdc = presets.make_controller('vdc', flat, 1e-3)
-    assert isinstance(vdc, VdcController) and vdc.config.bsi_placement == 'none'
+    assert presets.vdc_config('vdc', flat).bsi_placement is BsiPlacement.NONE
     bsi = presets.vdc_config('vdc_bsi', flat)
-    assert bsi.bsi_placement == 'motion' and not bsi.adaptation.enabled
+    assert bsi.bsi_placement is BsiPlacement.MOTION and not bsi.adaptation.enabled
     assert presets.vdc_config('vdc_adaptive', flat).adaptation.enabled
     valve = presets.vdc_config('vdc_bsi', {**flat, 'bsi_placement': 'valve'})
+    assert valve.bsi_placement is BsiPlacement.VALVE
     assert valve.gains.lam == presets.THESIS_BSI_LAMBDA  # Table 4.1 lambda with BSI
+
+
+def test_string_choices_become_enums():
+    flat = {**yaml_flat(), 'vdc.force_rate_source': 'required'}
+    assert presets.vdc_config('vdc', flat).gains.force_rate_source is ForceRateSource.REQUIRED
+    # ROS parameters are plain strings, so the defaults are too.
+    defaults = presets.default_parameters()
+    assert type(defaults['vdc.force_rate_source']) is str
+    assert type(defaults['bsi_placement']) is str
+
+
+def test_mode_and_period_are_not_controller_parameters():
+    # Both are every node's: config/common.yaml, not config/controller.yaml.
+    assert 'mode' not in yaml_flat() and 'control_period' not in yaml_flat()
+    with pytest.raises(ControllerError, match='control_period'):
+        presets.pid_gains({'control_period': 0.001})
 
 
 @pytest.mark.parametrize('name, value, words', [
@@ -72,6 +86,7 @@ def test_laws_build_the_right_controllers():
     ('bsi.gamma', [0.02, 0.02], 'bsi.gamma.*3'),
     ('vdc.lamda', 5.0, 'unknown parameter vdc.lamda'),
     ('bsi_placement', 'shaft', 'bsi_placement'),
+    ('vdc.force_rate_source', 'measured', r'vdc.force_rate_source.*one of'),
 ])
 def test_bad_values_are_rejected_with_the_parameter_name(name, value, words):
     flat = {**yaml_flat(), name: value}

@@ -5,13 +5,27 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from vdc_controller.errors import ControllerError
-from vdc_controller.signal import HS_DENOMINATOR, HS_WEIGHTS, GmaFilter, HarrisonStotenDerivative
+from vdc_controller.signal import HS_DENOMINATOR, GmaFilter, HarrisonStotenDerivative
+
+
+def impulse_weights() -> list[float]:
+    """The weight the filter gives x(k - i), read from its response to a unit impulse."""
+    weights = []
+    for i in range(6):
+        hs = HarrisonStotenDerivative()
+        hs.update(0.0, 1.0)  # fills the window with zeros
+        for k in range(6):
+            estimate = hs.update(1.0 if k == 5 - i else 0.0, 1.0)
+        weights.append(estimate * HS_DENOMINATOR)
+    return weights
 
 
 def test_weights_are_a_least_squares_slope():
-    assert sum(HS_WEIGHTS) == 0.0
+    weights = impulse_weights()
+    assert weights == [5.0, 3.0, 1.0, -1.0, -3.0, -5.0]  # (4.1)
+    assert sum(weights) == 0.0
     # Sample i is taken at -i T: sum(w_i * (-i)) must equal the denominator.
-    assert sum(w * -i for i, w in enumerate(HS_WEIGHTS)) == HS_DENOMINATOR
+    assert sum(w * -i for i, w in enumerate(weights)) == HS_DENOMINATOR
 
 
 @given(slope=st.floats(-1e3, 1e3), offset=st.floats(-1e3, 1e3),

@@ -7,7 +7,8 @@ import pytest
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from trajectory_gen import ThesisSine
 from vdc_controller.errors import ControllerError
-from vdc_controller.presets import THESIS_PID, make_controller
+from vdc_controller.presets import THESIS_PID
+from vdc_controller.registry import make_law
 from vdc_controller.supervisor import RESUME_GAP, Fault, InputSupervisor, SupervisorConfig
 from vdc_controller.types import Reference, SensorSample
 
@@ -79,7 +80,7 @@ def test_bad_config_names_the_parameter(changes, words):
 def run_with_gap(law: str, resume: bool, gap: float = 0.3) -> tuple[list[float], dict]:
     """Closed loop on the plant model; the law is held (0 V) for ``gap`` seconds at 2 s."""
     plant = HydraulicPlant(PlantParams(), theta0=ThesisSine()(0.0)[0])
-    controller = make_controller(law, {'pid.kp': THESIS_PID.kp}, T)
+    controller = make_law(law, {'pid.kp': THESIS_PID.kp}, T)
     profile = ThesisSine()
     sup = supervisor()
     commands, terms = [], {}
@@ -92,7 +93,7 @@ def run_with_gap(law: str, resume: bool, gap: float = 0.3) -> tuple[list[float],
         else:
             if sup.release(t) and resume:
                 controller.resume()
-            out = controller.update(Reference(*profile(t)), m, T)
+            out = controller.update(Reference(*profile(t)), m)
             u = out.u
             if law == 'pid' and abs(t - 1.999) < T / 2:
                 terms['i_before'] = out.i_term

@@ -27,7 +27,7 @@ def steady_controller(config: VdcConfig, theta: float, p_a: float, p_b: float,
     ctrl = VdcController(config, DT)
     s = SensorSample(theta, p_a, p_b, p_s)
     for _ in range(10):
-        ctrl.update(Reference(theta, 0.0, 0.0), s, DT)
+        ctrl.update(Reference(theta, 0.0, 0.0), s)
     return ctrl, s
 
 
@@ -36,7 +36,7 @@ def test_required_velocity_and_force_follow_the_equations():
     theta, p_a, p_b, p_s = 0.25, 6.0e6, 4.5e6, 1.0e7
     ctrl, s = steady_controller(cfg, theta, p_a, p_b, p_s)
     ref = Reference(0.26, 0.1, -0.2)
-    out = ctrl.update(ref, s, DT)
+    out = ctrl.update(ref, s)
     g, m, v = cfg.gains, cfg.model, cfg.model.valve
     e = 0.26 - theta
     assert out.error == pytest.approx(e)
@@ -62,9 +62,9 @@ def test_required_velocity_and_force_follow_the_equations():
 def test_positive_error_drives_positive_command():
     cfg = VdcConfig(model=VdcModel(gravity_moment=0.0)).validate()
     ctrl, s = steady_controller(cfg, 0.2, 5.0e6, 4.25e6, 1.0e7)
-    assert ctrl.update(Reference(0.21, 0.0, 0.0), s, DT).u > 0.0
+    assert ctrl.update(Reference(0.21, 0.0, 0.0), s).u > 0.0
     ctrl, s = steady_controller(cfg, 0.2, 5.0e6, 4.25e6, 1.0e7)
-    assert ctrl.update(Reference(0.19, 0.0, 0.0), s, DT).u < 0.0
+    assert ctrl.update(Reference(0.19, 0.0, 0.0), s).u < 0.0
 
 
 @settings(max_examples=30, deadline=None)
@@ -76,7 +76,7 @@ def test_adaptive_estimates_stay_in_their_bounds(samples):
     ctrl = VdcController(cfg, DT)
     nominal = cfg.model.estimates()
     for theta, p_a, p_b, w in samples:
-        out = ctrl.update(Reference(0.2, w, -w), SensorSample(theta, p_a, p_b, 1e7), DT)
+        out = ctrl.update(Reference(0.2, w, -w), SensorSample(theta, p_a, p_b, 1e7))
         assert math.isfinite(out.u) and abs(out.u) <= 10.0
         for est, nom in zip(out.estimates, nominal, strict=True):
             assert 0.5 * nom <= est <= 1.5 * nom

@@ -144,20 +144,38 @@ def normalized_gradient_step(theta: list[float], xi: list[float], zeta: float,
 
 
 class AdaptiveBacklashInverse:
-    """v = BSI(u_d) with the normalised-gradient update of theta_b (module docstring)."""
+    """v = BSI(u_d) with the normalised-gradient update of theta_b (module docstring).
 
-    def __init__(self, gains: BacklashInverseGains, dt: float) -> None:
+    Attributes:
+        gains: the settings in force.
+        period: the control period T [s] (the pole a = exp(-T / tau_W) of W(D)).
+        theta_b: the estimate (m c_r, m, m c_l) [signal unit, -, signal unit].
+        branch: ``RIGHT`` or ``LEFT``, the branch of the last inverse.
+        v: the last compensated signal v(k).
+        omega_b: the regressor (2.56) of the last inverse.
+    """
+
+    theta_b: list[float]
+    branch: int
+    v: float
+    omega_b: tuple[float, float, float]
+    _u_d_prev: float | None
+    _xi: list[float]
+    _zeta: float
+    _theta_used: tuple[float, float, float]
+
+    def __init__(self, gains: BacklashInverseGains, period: float) -> None:
         self.gains = gains.validate()
-        if not dt > 0.0:
-            raise ControllerError(f'dt = {dt!r} must be > 0')
-        self.dt = dt
-        self._a = math.exp(-dt / gains.error_filter_time_constant)
+        if not period > 0.0:
+            raise ControllerError(f'control period = {period!r}: must be > 0')
+        self.period = period
+        self._a = math.exp(-period / gains.error_filter_time_constant)
         self.reset()
 
     def retune(self, gains: BacklashInverseGains) -> None:
         """Use new (validated) gains from now on, keeping theta_b projected into its box."""
         self.gains = gains.validate()
-        self._a = math.exp(-self.dt / gains.error_filter_time_constant)
+        self._a = math.exp(-self.period / gains.error_filter_time_constant)
         self.theta_b = [clip(v, lo, hi) for v, lo, hi in
                         zip(self.theta_b, gains.lower, gains.upper, strict=True)]
 
@@ -165,12 +183,13 @@ class AdaptiveBacklashInverse:
         """Back to theta_b0, right branch, empty filters."""
         self.theta_b = list(self.gains.theta_b0)
         self.branch = RIGHT
-        self._u_d_prev: float | None = None
+        self._u_d_prev = None
         self.v = 0.0
         self.omega_b = (1.0, 0.0, 0.0)
         self._xi = [0.0, 0.0, 0.0]
         self._zeta = 0.0
-        self._theta_used = tuple(self.theta_b)
+        th1, th2, th3 = self.theta_b
+        self._theta_used = (th1, th2, th3)
 
     def inverse(self, u_d: float) -> float:
         """Compensated signal v(k) for the desired u_d(k), (2.57)."""
@@ -261,20 +280,34 @@ class MotionBacklashInverse:
     Adaptation: (2.65)-(2.73) with m = 1 known, so theta_b2 and the -v entry of omega_b drop
     out; theta = (c_r, c_l) [deg], regressor (chi_r, chi_l), e = theta - theta_d [deg],
     W(z) = K_AG (1 - a) / (z - a), box [0, c_max] x [-c_max, 0].
+
+    Attributes:
+        gains: the settings in force.
+        period: the control period T [s].
+        c: the gap estimates (c_r, c_l) [deg].
+        flank: ``RIGHT``, ``LEFT`` or 0 (none yet), the flank that carries the load.
+        offset: the piston lead o = v - u_d [rad].
     """
 
-    def __init__(self, gains: MotionBacklashGains, dt: float) -> None:
+    c: list[float]
+    flank: int
+    offset: float
+    _chi: tuple[float, float]
+    _xi: list[float]
+    _zeta: float
+
+    def __init__(self, gains: MotionBacklashGains, period: float) -> None:
         self.gains = gains.validate()
-        if not dt > 0.0:
-            raise ControllerError(f'dt = {dt!r} must be > 0')
-        self.dt = dt
+        if not period > 0.0:
+            raise ControllerError(f'control period = {period!r}: must be > 0')
+        self.period = period
         self.retune(gains)
         self.reset()
 
     def retune(self, gains: MotionBacklashGains) -> None:
         """Use new (validated) gains from now on, keeping the gaps projected into the box."""
         self.gains = gains.validate()
-        self._a = math.exp(-self.dt / gains.error_filter_time_constant)
+        self._a = math.exp(-self.period / gains.error_filter_time_constant)
         self._lower = (0.0, -gains.c_max)
         self._upper = (gains.c_max, 0.0)
         if hasattr(self, 'c'):
@@ -295,9 +328,10 @@ class MotionBacklashInverse:
         """(m c_r, m, m c_l) with m = 1 [deg, -, deg], comparable with (2.55)."""
         return (self.c[0], 1.0, self.c[1])
 
-    def offset_rate(self, tau_required: float, dt: float) -> float:
+    def offset_rate(self, tau_required: float) -> float:
         """Advance the piston offset toward the loaded flank's gap; return o_dot [rad/s]."""
         g = self.gains
+        dt = self.period
         if tau_required > g.torque_hysteresis:
             self.flank = RIGHT
         elif tau_required < -g.torque_hysteresis:

@@ -1,11 +1,17 @@
-"""ROS 2 node: the control law. Maps parameters and topics onto ``presets.make_controller``.
+"""ROS 2 node: the control law. Maps parameters and topics onto ``registry.make_law``.
 
 Subscribes ``encoder``, ``pressures`` and ``reference``; publishes ``valve_command`` and
-``controller_status`` (every term of the law, the adaptive estimates and the loop timing).
-The parameter ``law`` selects ``pid | vdc | vdc_bsi | vdc_adaptive``.
+``controller_status`` (the common part, every term of the law by name and the loop
+timing). The parameter ``law`` names a law of ``vdc_controller.registry`` (built in:
+``pid | vdc | vdc_bsi | vdc_adaptive``); ``plugins`` lists modules to import first, which
+register further laws. The node knows no law: it calls the ``ControlLaw`` contract
+(``vdc_controller.law``) and publishes ``term_specs()`` / ``terms()``.
+
+``mode`` and ``control_period`` are every node's (``config/common.yaml``,
+``vdc_ros_common.params.declare_common``); the law is built for that period.
 
 * ``lockstep``: the samples and the reference carry the tick's stamp; once all three of a
-  tick are in, the law runs with dt = T and the command goes out with the same stamp.
+  tick are in, the law runs for one period T and the command goes out with the same stamp.
 * ``realtime``: each encoder message triggers the law with the latest pressures and
   reference; the status reports the measured period, its jitter and the latency from
   receiving the encoder message to publishing the command (wall clock). In lock-step the
@@ -19,48 +25,53 @@ have been silent for ``supervisor.stale_timeout`` on the node's clock (checked e
 the law without a bump; angles and pressures outside their soft limits are flagged. Each
 status carries the fault bits; fault transitions and counters go to ``/diagnostics``.
 Parameter changes at run time (gains, limits) are validated as at start-up; ``law``,
-``mode``, ``control_period`` and ``bsi_placement`` are read-only.
+``plugins``, ``bsi_placement``, ``mode`` and ``control_period`` are read-only.
 
 Run: ``ros2 run vdc_controller vdc_controller --ros-args --params-file config/controller.yaml
--p law:=vdc_bsi``
+--params-file config/common.yaml -p law:=vdc_bsi``. common.yaml goes after the node's own
+file: rclpy applies the ``/**`` entries (where ``-p`` overrides also land) before the
+node's, in the order the files were given, so with common.yaml first, controller.yaml's
+``law`` would silently beat ``-p law:=...``.
 """
 
 from __future__ import annotations
 
+import array
 import math
 import time
 from typing import Any
 
 from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
+from vdc_common.modes import Mode
 from vdc_common.units import NS_PER_S
-from vdc_controller import presets
-from vdc_controller.pid import PidController, PidOutput
+from vdc_controller import presets, registry
+from vdc_controller.law import LawOutput
 from vdc_controller.supervisor import Fault, InputSupervisor
 from vdc_controller.types import Reference as LawReference
 from vdc_controller.types import SensorSample, inputs_finite
-from vdc_controller.vdc import ESTIMATE_NAMES, VdcOutput
 from vdc_interfaces.msg import ChamberPressures, ControllerStatus, Encoder, Reference, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
-from vdc_ros_common.params import ParameterError, declare_tree, validate_changes
+from vdc_ros_common.params import (
+    ParameterError,
+    declare_common,
+    declare_tree,
+    validate_changes,
+)
 from vdc_ros_common.timeutil import period_ns, to_ns
 
-LAW_CODES = {'pid': ControllerStatus.LAW_PID, 'vdc': ControllerStatus.LAW_VDC,
-             'vdc_bsi': ControllerStatus.LAW_VDC_BSI,
-             'vdc_adaptive': ControllerStatus.LAW_VDC_ADAPTIVE}
-PLACEMENT_CODES = {'none': ControllerStatus.PLACEMENT_NONE,
-                   'valve': ControllerStatus.PLACEMENT_VALVE,
-                   'motion': ControllerStatus.PLACEMENT_MOTION}
 NAN = math.nan
 
-
+PLUGIN_DESCRIPTION = ('modules to import before the law is looked up; each registers laws '
+                      '(vdc_controller.registry.register) [-]')
 DESCRIPTIONS = {
-    'law': 'pid | vdc | vdc_bsi | vdc_adaptive',
-    'mode': 'lockstep (stamp-matched ticks) | realtime (react to each encoder sample)',
-    'control_period': 'nominal control period T [s]',
+    'law': 'registered law (vdc_controller.registry)',
     'bsi_placement': 'backlash inverse placement for vdc_bsi/vdc_adaptive: valve | motion',
     'supervisor.stale_timeout': 'encoder/pressures older than this -> 0 V [s]',
     'supervisor.check_period': 'how often the age of the inputs is checked [s]',
@@ -69,32 +80,29 @@ DESCRIPTIONS = {
     'supervisor.pressure_min': 'pressures below are flagged as implausible [Pa]',
     'supervisor.pressure_max': 'pressures above are flagged as over range [Pa]',
 }
-READ_ONLY = ('law', 'mode', 'control_period', 'bsi_placement')
-STALE_BITS = Fault.STALE_ENCODER | Fault.STALE_PRESSURES
+READ_ONLY = ('law', 'bsi_placement')
 
 
 class ControllerNode(Node):
-    """Runs one control law on the sensor topics."""
+    """Runs one control law of the registry on the sensor topics."""
 
     def __init__(self) -> None:
         super().__init__('vdc_controller')
-        self.values = declare_tree(self, {**presets.default_parameters(), 'mode': 'lockstep'},
-                                   DESCRIPTIONS, read_only=READ_ONLY)
-        values = dict(self.values)
-        self.law = str(values.pop('law'))
-        if self.law not in presets.LAWS:
-            raise ParameterError(f'law = {self.law!r}: must be one of {presets.LAWS}')
-        self.mode = str(values.pop('mode'))
-        if self.mode not in ('lockstep', 'realtime'):
-            raise ParameterError(f'mode = {self.mode!r}: must be lockstep or realtime')
-        self.period = float(values['control_period'])
-        if not 0.0 < self.period <= 0.1:
-            raise ParameterError(f'control_period = {self.period}: must lie in (0, 0.1] s')
+        self.mode, self.period = declare_common(self)
+        registry.load_plugins(self.declare_plugins())
+        descriptions = {**DESCRIPTIONS,
+                        'law': f'{DESCRIPTIONS["law"]}: {" | ".join(registry.names())}'}
+        self.values = declare_tree(self, presets.default_parameters(), descriptions,
+                                   read_only=READ_ONLY)
+        self.law = str(self.values['law'])
+        self.spec = registry.get(self.law)
         self.period_ns = period_ns(self.period)
-        self.controller = presets.make_controller(self.law, values, self.period)
-        self.supervisor = InputSupervisor(presets.supervisor_config(values), self.period)
-        placement = getattr(getattr(self.controller, 'config', None), 'bsi_placement', 'none')
-        self.placement_code = PLACEMENT_CODES[placement]
+        self.controller = registry.make_law(self.law, self.values, self.period)
+        self.supervisor = InputSupervisor(presets.supervisor_config(self.values), self.period)
+        specs = self.controller.term_specs()
+        self.term_names = [t.name for t in specs]
+        self.term_units = [t.unit for t in specs]
+        self.variant = self.controller.variant
         self.command_pub = self.create_publisher(ValveCommand, topics.VALVE_COMMAND,
                                                  topics.DATA_QOS)
         self.status_pub = self.create_publisher(ControllerStatus, topics.CONTROLLER_STATUS,
@@ -121,7 +129,27 @@ class ControllerNode(Node):
                                           clock=self.steady)
         self.create_timer(1.0, self.on_summary, clock=self.steady)
         validate_changes(self, self.values, self.apply_parameters)
-        self.get_logger().info(f'law {self.law} ({placement} backlash inverse), {self.mode}')
+        variant = f' ({self.variant})' if self.variant else ''
+        self.get_logger().info(f'law {self.law}{variant}, {self.mode}')
+
+    def declare_plugins(self) -> list[str]:
+        """Declare the read-only string array ``plugins`` (default []) and return it.
+
+        Declared by type, not by an empty default: rclpy would type ``[]`` as a byte array
+        and then refuse ``plugins:="['my_law']"``.
+
+        Raises:
+            ParameterError: for a value that is not a string array.
+        """
+        descriptor = ParameterDescriptor(name='plugins', description=PLUGIN_DESCRIPTION,
+                                         read_only=True)
+        try:
+            param = self.declare_parameter('plugins', Parameter.Type.STRING_ARRAY, descriptor)
+        except (InvalidParameterTypeException, ParameterException, TypeError) as exc:
+            raise ParameterError(f'parameter plugins: {exc}') from None
+        if param.type_ == Parameter.Type.NOT_SET:
+            return []
+        return [str(module) for module in param.value]
 
     def now(self) -> float:
         """The node's clock [s] (simulated time in lock-step)."""
@@ -129,10 +157,9 @@ class ControllerNode(Node):
 
     def apply_parameters(self, values: dict[str, Any]) -> None:
         """Run-time change: validate as at start-up, then retune keeping the law's state."""
-        flat = {k: v for k, v in values.items() if k not in ('law', 'mode')}
-        presets.validate_parameters(flat)  # raises before anything changes
-        supervisor = presets.supervisor_config(flat)
-        presets.retune(self.controller, self.law, flat)
+        presets.validate_parameters(values)  # raises before anything changes
+        supervisor = presets.supervisor_config(values)
+        self.controller.retune(self.spec.configure(values))
         if supervisor.check_period != self.supervisor.config.check_period:
             self.destroy_timer(self.watchdog)
             self.watchdog = self.create_timer(supervisor.check_period, self.on_watchdog,
@@ -144,7 +171,7 @@ class ControllerNode(Node):
         """Lock-step: buffer by stamp. Real-time: run the law now (0 V for a bad sample)."""
         received = time.monotonic()
         valid = self.supervisor.accept('encoder', (msg.angle,), self.now())
-        if self.mode == 'lockstep':
+        if self.mode == Mode.LOCKSTEP:
             self.encoders[to_ns(msg.header.stamp)] = msg
             self.try_lockstep(received)
             return
@@ -162,7 +189,7 @@ class ControllerNode(Node):
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
         valid = self.supervisor.accept(
             'pressures', (msg.supply, msg.chamber_a, msg.chamber_b), self.now())
-        if self.mode == 'lockstep':
+        if self.mode == Mode.LOCKSTEP:
             self.pressures[to_ns(msg.header.stamp)] = msg
             self.try_lockstep(time.monotonic())
         elif valid:
@@ -172,7 +199,7 @@ class ControllerNode(Node):
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
         valid = self.supervisor.accept(
             'reference', (msg.angle, msg.velocity, msg.acceleration), self.now())
-        if self.mode == 'lockstep':
+        if self.mode == Mode.LOCKSTEP:
             self.references[to_ns(msg.header.stamp)] = msg
             self.try_lockstep(time.monotonic())
         elif valid:
@@ -233,11 +260,11 @@ class ControllerNode(Node):
             return
         if self.supervisor.release(to_ns(encoder.header.stamp) / NS_PER_S):
             self.controller.resume()
-        out = self.controller.update(ref, sample, self.period)
+        out = self.controller.update(ref, sample)
         command = ValveCommand(voltage=out.u)
         command.header.stamp = encoder.header.stamp
         self.command_pub.publish(command)
-        if self.mode == 'lockstep':
+        if self.mode == Mode.LOCKSTEP:
             # Simulated time: one period per tick, computed within it. Wall-clock figures
             # here would make two identical runs record different bags.
             period, latency = self.period, 0.0
@@ -273,13 +300,13 @@ class ControllerNode(Node):
         self.status_pub.publish(msg)
         self.held_periods += 1
 
-    def status(self, stamp: Time, ref: LawReference, sample: SensorSample,
-               out: PidOutput | VdcOutput, period: float, latency: float) -> ControllerStatus:
-        """ControllerStatus of one period (NaN for terms this law does not have)."""
+    def status(self, stamp: Time, ref: LawReference, sample: SensorSample, out: LawOutput,
+               period: float, latency: float) -> ControllerStatus:
+        """ControllerStatus of one period: the common part and the law's terms by name."""
         msg = ControllerStatus()
         msg.header.stamp = stamp
-        msg.law = LAW_CODES[self.law]
-        msg.bsi_placement = self.placement_code
+        msg.law = self.law
+        msg.variant = self.variant
         msg.tick = self.tick
         msg.rejected_inputs = self.supervisor.rejected_total
         msg.stale_events = self.supervisor.stale_events
@@ -287,37 +314,16 @@ class ControllerNode(Node):
         msg.measured_angle = sample.theta
         msg.error = out.error
         msg.velocity_estimate = out.omega
+        msg.command_before_inverse = out.u_d
         msg.command = out.u
         msg.saturated = bool(out.saturated)
         msg.period = period
         msg.jitter = period - self.period
         msg.latency = latency
-        if isinstance(self.controller, PidController):
-            assert isinstance(out, PidOutput)
-            msg.p_term, msg.i_term, msg.d_term = out.p_term, out.i_term, out.d_term
-            msg.command_before_inverse = out.u
-            for name in ('required_velocity', 'required_acceleration', 'required_torque',
-                         'required_force', 'pressure_force', 'required_force_rate',
-                         'flow_function', 'backlash_offset'):
-                setattr(msg, name, NAN)
-            msg.valve_inverse_feasible = True
-            msg.theta_b = [NAN] * 3
-            msg.estimates = [NAN] * len(ESTIMATE_NAMES)
-            return msg
-        assert isinstance(out, VdcOutput)
-        msg.required_velocity = out.omega_r
-        msg.required_acceleration = out.omega_r_dot
-        msg.required_torque = out.tau_r
-        msg.required_force = out.f_pr
-        msg.pressure_force = out.f_p
-        msg.required_force_rate = out.f_pr_dot
-        msg.flow_function = out.u_fd
-        msg.valve_inverse_feasible = bool(out.feasible)
-        msg.p_term = msg.i_term = msg.d_term = NAN
-        msg.command_before_inverse = out.u_d
-        msg.theta_b = list(out.theta_b) if out.theta_b is not None else [NAN] * 3
-        msg.backlash_offset = out.backlash_offset
-        msg.estimates = list(out.estimates)
+        terms = out.terms()
+        msg.term_names = self.term_names
+        msg.term_units = self.term_units
+        msg.term_values = array.array('d', [float(terms[name]) for name in self.term_names])
         return msg
 
 

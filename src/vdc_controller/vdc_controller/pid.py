@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from vdc_controller.errors import ControllerError
+from vdc_controller.law import TermSpec
 from vdc_controller.signal import HarrisonStotenDerivative
 from vdc_controller.types import Reference, Sample, inputs_finite
 
@@ -64,9 +65,26 @@ class PidGains:
         return cls(kp=kp, ki=2.0 * kp / t_c, kd=kp * t_c / 8.0, u_max=u_max).validate()
 
 
+#: The PID's own terms in ``ControllerStatus`` (``PidOutput.terms()``), (4.3).
+PID_TERMS = (
+    TermSpec('p_term', 'V', 'proportional term k_P e, (4.3)'),
+    TermSpec('i_term', 'V', 'integral term k_I integral(e), (4.3) with conditional integration'),
+    TermSpec('d_term', 'V', 'derivative term k_D e_dot, (4.3) with the velocity of (4.1)'),
+)
+
+
 @dataclass(frozen=True)
 class PidOutput:
-    """One PID tick: the command and each term [V], the error [rad] and flags."""
+    """One PID tick: the command and each term [V], the error [rad] and flags.
+
+    Attributes:
+        u: command sent to the valve [V].
+        u_unclamped: the sum of the terms before the clamp [V].
+        p_term, i_term, d_term: the terms of (4.3) [V].
+        error: theta_d - theta [rad].
+        omega: Harrison-Stoten shaft velocity (4.1) [rad/s].
+        saturated: the command was clamped at the valve limit.
+    """
 
     u: float
     u_unclamped: float
@@ -77,14 +95,45 @@ class PidOutput:
     omega: float
     saturated: bool
 
+    @property
+    def u_d(self) -> float:
+        """Command before a backlash inverse: the PID has none, so ``u`` [V]."""
+        return self.u
+
+    def terms(self) -> dict[str, float]:
+        """``{name: value}`` of ``PID_TERMS``."""
+        return {'p_term': self.p_term, 'i_term': self.i_term, 'd_term': self.d_term}
+
 
 class PidController:
-    """Position PID on the shaft angle, (4.3)-(4.5)."""
+    """Position PID on the shaft angle, (4.3)-(4.5); a ``ControlLaw[PidGains]``."""
 
-    def __init__(self, gains: PidGains) -> None:
+    def __init__(self, gains: PidGains, period: float) -> None:
+        """Build the law for control period ``period`` [s].
+
+        Raises:
+            ControllerError: for an invalid gain or a period that is not > 0.
+        """
         self.gains = gains.validate()
+        if not period > 0.0:
+            raise ControllerError(f'control period = {period!r}: must be > 0')
+        self._period = period
         self._hs = HarrisonStotenDerivative()
         self._integral = 0.0
+
+    @property
+    def period(self) -> float:
+        """The control period T [s], fixed at construction."""
+        return self._period
+
+    @property
+    def variant(self) -> str:
+        """No structural variant: ''."""
+        return ''
+
+    def term_specs(self) -> tuple[TermSpec, ...]:
+        """``PID_TERMS``."""
+        return PID_TERMS
 
     def reset(self) -> None:
         """Zero the integral and the derivative history."""
@@ -104,11 +153,11 @@ class PidController:
         """
         self._hs.reset()
 
-    def retune(self, gains: PidGains) -> None:
+    def retune(self, config: PidGains) -> None:
         """Use new gains from the next period; the integral of the error is kept."""
-        self.gains = gains.validate()
+        self.gains = config.validate()
 
-    def update(self, reference: Reference, sample: Sample, dt: float) -> PidOutput:
+    def update(self, reference: Reference, sample: Sample) -> PidOutput:
         """Compute the valve command for this period.
 
         A NaN or infinite input is not used: the output is ``held()`` (0 V) and the integral
@@ -117,6 +166,7 @@ class PidController:
         if not inputs_finite(reference, sample):
             return self.held()
         g = self.gains
+        dt = self._period
         omega = self._hs.update(sample.theta, dt)
         error = reference.theta - sample.theta
         error_dot = reference.omega - omega

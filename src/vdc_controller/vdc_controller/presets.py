@@ -1,9 +1,11 @@
 """Control-law presets (Table 4.1) and the mapping from flat parameters to configurations.
 
-The laws a controller node's ``law`` parameter selects:
+The built-in laws of the registry (``registry.py``, the controller node's ``law``
+parameter), each with its ``configure`` function here:
 
-* ``pid``: (4.3)-(4.8) with Table 4.1's gains.
-* ``vdc``: VDC with Table 4.1's lambda, k_x, k_fp; no backlash inverse, no adaptation.
+* ``pid``: (4.3)-(4.8) with Table 4.1's gains (``pid_gains``).
+* ``vdc``: VDC with Table 4.1's lambda, k_x, k_fp; no backlash inverse, no adaptation
+  (``vdc_config``, as for the two below).
 * ``vdc_bsi``: ``vdc`` plus the adaptive backlash inverse. ``bsi.placement`` chooses the
   thesis's valve-signal placement (``valve``, Appendix C/D, with Table 4.1's lambda = 0.6)
   or the motion placement (``motion``, the default, which compensates the physical
@@ -24,29 +26,34 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Mapping
-from typing import Any
+from enum import Enum
+from typing import Any, Literal, TypeVar, get_args
 
 from vdc_common.units import DEG
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
 from vdc_controller.errors import ControllerError
-from vdc_controller.pid import PidController, PidGains
+from vdc_controller.pid import PidGains
 from vdc_controller.supervisor import SupervisorConfig
 from vdc_controller.valve_inverse import ValveModel
-from vdc_controller.vdc import VdcAdaptation, VdcConfig, VdcController, VdcGains, VdcModel
+from vdc_controller.vdc import BsiPlacement, VdcAdaptation, VdcConfig, VdcGains, VdcModel
 
-LAWS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
+#: The built-in VDC laws (registry names) that ``vdc_config`` configures.
+VdcLaw = Literal['vdc', 'vdc_bsi', 'vdc_adaptive']
+VDC_LAWS: tuple[str, ...] = get_args(VdcLaw)
 
 # Table 4.1, PID column, converted from V/deg to V/rad.
 THESIS_PID = PidGains(kp=0.100 / DEG, ki=0.005 / DEG, kd=0.001 / DEG)
 # Table 4.1, lambda of the "VDC with backlash inverse" column (valve placement).
 THESIS_BSI_LAMBDA = 0.6
 
-
-
+#: Parameters outside the sections. ``law`` is a registry name (``registry.get`` checks
+#: it); ``mode`` and ``control_period`` are every node's (``config/common.yaml``).
 TOP_LEVEL_DEFAULTS: dict[str, Any] = {
-    'law': 'vdc_bsi', 'control_period': 0.001, 'bsi_placement': 'motion',
+    'law': 'vdc_bsi', 'bsi_placement': BsiPlacement.MOTION.value,
     'valve_bsi_lambda': THESIS_BSI_LAMBDA,
 }
+
+SectionT = TypeVar('SectionT')
 
 
 def default_sections() -> dict[str, Any]:
@@ -68,6 +75,8 @@ def default_parameters() -> dict[str, Any]:
             if f.name in ('valve', 'enabled'):
                 continue
             value = getattr(obj, f.name)
+            if isinstance(value, Enum):
+                value = value.value
             out[f'{section}.{f.name}'] = list(value) if isinstance(value, tuple) else value
     return out
 
@@ -90,6 +99,11 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
         if not isinstance(value, bool):
             raise ControllerError(f'{name} = {value!r}: must be a bool')
         return value
+    if isinstance(default, Enum):
+        choices = tuple(str(m.value) for m in type(default))
+        if not isinstance(value, str) or value not in choices:
+            raise ControllerError(f'{name} = {value!r}: must be one of {choices}')
+        return type(default)(value)
     if isinstance(default, str):
         if not isinstance(value, str):
             raise ControllerError(f'{name} = {value!r}: must be a string')
@@ -105,7 +119,9 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
     return float(value)
 
 
-def _build_section(section: str, values: Mapping[str, Any], base: Any) -> Any:
+def _build_section(section: str, values: Mapping[str, Any], base: SectionT) -> SectionT:
+    """``base`` (a dataclass) with the entries of ``values`` coerced to its field types."""
+    assert dataclasses.is_dataclass(base) and not isinstance(base, type)
     known = {f.name for f in dataclasses.fields(base) if f.name != 'valve'}
     changes = {}
     for key, value in values.items():
@@ -140,14 +156,14 @@ def pid_gains(flat: Mapping[str, Any]) -> PidGains:
     return _build_section('pid', sections['pid'], THESIS_PID).validate()
 
 
-def vdc_config(law: str, flat: Mapping[str, Any]) -> VdcConfig:
-    """VDC configuration for ``law`` in ``LAWS`` (not ``pid``) from flat parameters.
+def vdc_config(law: VdcLaw, flat: Mapping[str, Any]) -> VdcConfig:
+    """VDC configuration for ``law`` (one of ``VDC_LAWS``) from flat parameters.
 
     Raises:
         ControllerError: for an unknown law or parameter, or an invalid value.
     """
-    if law not in LAWS or law == 'pid':
-        raise ControllerError(f'law = {law!r}: a VDC law is one of {LAWS[1:]}')
+    if law not in VDC_LAWS:
+        raise ControllerError(f'law = {law!r}: a VDC law is one of {VDC_LAWS}')
     top, sections = split(flat)
     valve = _build_section('valve', sections['valve'], ValveModel())
     model = _build_section('model', sections['model'], VdcModel(valve=valve))
@@ -155,13 +171,15 @@ def vdc_config(law: str, flat: Mapping[str, Any]) -> VdcConfig:
     bsi = _build_section('bsi', sections['bsi'], BacklashInverseGains())
     motion = _build_section('motion_bsi', sections['motion_bsi'], MotionBacklashGains())
     adaptation = _build_section('adaptation', sections['adaptation'], VdcAdaptation())
-    placement = _coerce('bsi_placement', top.get('bsi_placement', 'motion'), 'motion')
+    name = _coerce('bsi_placement', top.get('bsi_placement', 'motion'), 'motion')
     if law == 'vdc':
-        placement = 'none'
-    elif placement not in ('valve', 'motion'):
+        placement = BsiPlacement.NONE
+    elif name in (BsiPlacement.VALVE, BsiPlacement.MOTION):
+        placement = BsiPlacement(name)
+    else:
         raise ControllerError(
-            f'bsi_placement = {placement!r}: must be valve or motion for {law}')
-    if placement == 'valve':
+            f'bsi_placement = {name!r}: must be valve or motion for {law}')
+    if placement == BsiPlacement.VALVE:
         lam = _coerce('valve_bsi_lambda', top.get('valve_bsi_lambda', THESIS_BSI_LAMBDA),
                       THESIS_BSI_LAMBDA)
         gains = dataclasses.replace(gains, lam=lam)
@@ -180,37 +198,12 @@ def validate_parameters(flat: Mapping[str, Any]) -> None:
         ControllerError: naming the first invalid parameter and its range.
     """
     pid_gains(flat)
-    for placement in ('valve', 'motion'):
-        vdc_config('vdc_adaptive', {**flat, 'bsi_placement': placement})
+    for placement in (BsiPlacement.VALVE, BsiPlacement.MOTION):
+        vdc_config('vdc_adaptive', {**flat, 'bsi_placement': placement.value})
     supervisor_config(flat)
-
-
-def make_controller(law: str, flat: Mapping[str, Any], dt: float
-                    ) -> PidController | VdcController:
-    """Controller for ``law`` with parameters ``flat`` and control period ``dt`` [s].
-
-    Every section is validated (``validate_parameters``), not only the law's own.
-    """
-    validate_parameters(flat)
-    if law == 'pid':
-        return PidController(pid_gains(flat))
-    return VdcController(vdc_config(law, flat), dt)
 
 
 def supervisor_config(flat: Mapping[str, Any]) -> SupervisorConfig:
     """Input supervision settings: defaults overridden by ``supervisor.*`` entries."""
     _, sections = split(flat)
     return _build_section('supervisor', sections['supervisor'], SupervisorConfig()).validate()
-
-
-def retune(controller: PidController | VdcController, law: str,
-           flat: Mapping[str, Any]) -> None:
-    """Apply the parameters ``flat`` to a running ``controller`` of ``law``, keeping its state.
-
-    Raises:
-        ControllerError: for an invalid value (the controller is left unchanged).
-    """
-    if isinstance(controller, PidController):
-        controller.retune(pid_gains(flat))
-    else:
-        controller.retune(vdc_config(law, flat))

@@ -17,10 +17,14 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any, Generic
 
+from vdc_controller import presets
 from vdc_controller.errors import ControllerError
 from vdc_controller.law import ConfigT, ControlLaw
+from vdc_controller.pid import PidController
+from vdc_controller.vdc import VdcController
 
 
 @dataclass(frozen=True)
@@ -85,3 +89,28 @@ def load_plugins(modules: Sequence[str]) -> None:
             importlib.import_module(module)
         except ImportError as exc:
             raise ControllerError(f'plugins: cannot import {module!r}: {exc}') from None
+
+
+def make_law(name: str, flat: Mapping[str, Any], period: float) -> ControlLaw[Any]:
+    """Law ``name`` with the flat parameters ``flat`` and control period ``period`` [s].
+
+    Every section of ``flat`` is validated (``presets.validate_parameters``), not only the
+    law's own: a bad value anywhere in a parameter file stops the node.
+
+    Raises:
+        ControllerError: for an unknown law or an invalid parameter, naming it.
+    """
+    spec = get(name)
+    presets.validate_parameters(flat)
+    return spec.create(spec.configure(flat), period)
+
+
+# The built-in laws, in the order the tools list them.
+register(LawSpec('pid', 'PID (4.3)-(4.8), Table 4.1 gains', presets.pid_gains,
+                 PidController))
+register(LawSpec('vdc', 'VDC (chapter 3), Table 4.1 gains, no backlash inverse',
+                 partial(presets.vdc_config, 'vdc'), VdcController))
+register(LawSpec('vdc_bsi', 'VDC + adaptive backlash inverse (bsi_placement: valve | motion)',
+                 partial(presets.vdc_config, 'vdc_bsi'), VdcController))
+register(LawSpec('vdc_adaptive', 'VDC + backlash inverse + P-function parameter adaptation',
+                 partial(presets.vdc_config, 'vdc_adaptive'), VdcController))

@@ -6,10 +6,9 @@ from collections import deque
 
 from vdc_controller.errors import ControllerError
 
-# Weights of (4.1) for x(k), x(k-1), ..., x(k-5). The thesis prints the last term as
-# x(5T); it is x(kT - 5T). These are twice the deviations of the sample times from their
-# mean, so (4.1) is the least-squares slope over six samples: exact on any ramp.
-HS_WEIGHTS = (5.0, 3.0, 1.0, -1.0, -3.0, -5.0)
+# (4.1) weighs x(k), x(k-1), ..., x(k-5) by 5, 3, 1, -1, -3, -5. The thesis prints the last
+# term as x(5T); it is x(kT - 5T). The weights are twice the deviations of the sample times
+# from their mean, so (4.1) is the least-squares slope over six samples: exact on any ramp.
 HS_DENOMINATOR = 35.0
 
 

@@ -60,6 +60,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
+from typing import NamedTuple
 
 from vdc_common.units import RAD2DEG
 from vdc_controller import valve_inverse
@@ -70,16 +72,78 @@ from vdc_controller.backlash import (
     MotionBacklashInverse,
 )
 from vdc_controller.errors import ControllerError
+from vdc_controller.law import TermSpec
 from vdc_controller.projection import check_bounds, clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
 from vdc_controller.types import Reference, Sample, inputs_finite
 from vdc_controller.valve_inverse import ValveModel
 
-# Names of the adaptable estimates, in the order of VdcOutput.estimates.
-ESTIMATE_NAMES = ('inertia', 'gravity_moment', 'coulomb', 'viscous', 'inv_bulk_modulus',
-                  'area_a', 'area_b', 'c_p1', 'c_n1', 'c_p2', 'c_n2')
-BSI_PLACEMENTS = ('none', 'valve', 'motion')
-FORCE_RATE_SOURCES = ('required', 'reference')
+
+class Estimates(NamedTuple):
+    """The adaptable VDC parameters theta_m, theta_f, theta_c, theta_v (3.21)-(3.63).
+
+    Attributes:
+        inertia: J_O + J_p [kg m^2] (theta_m).
+        gravity_moment: m g l [N m] (theta_m).
+        coulomb: T_C [N m] (theta_f, (3.59)).
+        viscous: b [N m s/rad] (theta_f).
+        inv_bulk_modulus: 1/beta [1/Pa] (theta_c, (3.62)).
+        area_a, area_b: A_A, A_B [m^2] (theta_c).
+        c_p1, c_n1, c_p2, c_n2: valve flow coefficients [m^3/(s V sqrt(Pa))] (theta_v, (3.54)).
+    """
+
+    inertia: float
+    gravity_moment: float
+    coulomb: float
+    viscous: float
+    inv_bulk_modulus: float
+    area_a: float
+    area_b: float
+    c_p1: float
+    c_n1: float
+    c_p2: float
+    c_n2: float
+
+
+#: Names of the adaptable estimates, in ``Estimates`` order (``adaptation.rho``'s order).
+ESTIMATE_NAMES: tuple[str, ...] = Estimates._fields
+_FLOW_COEFFICIENT = 'm^3/(s V sqrt(Pa))'
+#: SI unit of each estimate.
+ESTIMATE_UNITS: dict[str, str] = {
+    'inertia': 'kg m^2', 'gravity_moment': 'N m', 'coulomb': 'N m', 'viscous': 'N m s/rad',
+    'inv_bulk_modulus': '1/Pa', 'area_a': 'm^2', 'area_b': 'm^2', 'c_p1': _FLOW_COEFFICIENT,
+    'c_n1': _FLOW_COEFFICIENT, 'c_p2': _FLOW_COEFFICIENT, 'c_n2': _FLOW_COEFFICIENT}
+
+
+class BsiPlacement(StrEnum):
+    """Where the adaptive backlash inverse sits (``bsi_placement``).
+
+    Attributes:
+        NONE: no backlash inverse (``vdc``).
+        VALVE: on the valve voltage, the thesis's placement (App. C/D).
+        MOTION: on the piston motion (``backlash.MotionBacklashInverse``).
+    """
+
+    NONE = 'none'
+    VALVE = 'valve'
+    MOTION = 'motion'
+
+
+class ForceRateSource(StrEnum):
+    """What the Harrison-Stoten derivative f_pr_dot is taken of (``vdc.force_rate_source``).
+
+    Attributes:
+        REQUIRED: f_pr itself (the thesis's wording).
+        REFERENCE: f_pr evaluated on the reference (theta_d, w_d, alpha_d), free of encoder
+            noise.
+    """
+
+    REQUIRED = 'required'
+    REFERENCE = 'reference'
+
+
+BSI_PLACEMENTS = tuple(p.value for p in BsiPlacement)
+FORCE_RATE_SOURCES = tuple(s.value for s in ForceRateSource)
 
 
 @dataclass(frozen=True)
@@ -105,7 +169,7 @@ class VdcGains:
     k_x: float = 2.0e-2
     gma_sigma: float = 0.6
     u_max: float = 10.0
-    force_rate_source: str = 'reference'
+    force_rate_source: ForceRateSource = ForceRateSource.REFERENCE
 
     def validate(self) -> VdcGains:
         """Raise ControllerError naming an invalid gain and its range."""
@@ -162,11 +226,12 @@ class VdcModel:
         self.valve.validate()
         return self
 
-    def estimates(self) -> list[float]:
-        """Nominal values in ``ESTIMATE_NAMES`` order."""
+    def estimates(self) -> Estimates:
+        """The nominal estimates."""
         v = self.valve
-        return [self.inertia, self.gravity_moment, self.coulomb, self.viscous,
-                self.inv_bulk_modulus, v.area_a, v.area_b, v.c_p1, v.c_n1, v.c_p2, v.c_n2]
+        return Estimates(self.inertia, self.gravity_moment, self.coulomb, self.viscous,
+                         self.inv_bulk_modulus, v.area_a, v.area_b, v.c_p1, v.c_n1, v.c_p2,
+                         v.c_n2)
 
 
 @dataclass(frozen=True)
@@ -206,7 +271,7 @@ class VdcConfig:
         gains: feedback gains.
         model: nominal model.
         adaptation: VDC parameter adaptation.
-        bsi_placement: 'none', 'valve' (thesis, App. C/D) or 'motion'.
+        bsi_placement: none, valve (thesis, App. C/D) or motion (``BsiPlacement``).
         bsi: adaptive backlash inverse settings for the valve placement.
         motion_bsi: adaptive backlash inverse settings for the motion placement.
     """
@@ -214,7 +279,7 @@ class VdcConfig:
     gains: VdcGains = field(default_factory=VdcGains)
     model: VdcModel = field(default_factory=VdcModel)
     adaptation: VdcAdaptation = field(default_factory=VdcAdaptation)
-    bsi_placement: str = 'none'
+    bsi_placement: BsiPlacement = BsiPlacement.NONE
     bsi: BacklashInverseGains = field(default_factory=BacklashInverseGains)
     motion_bsi: MotionBacklashGains = field(default_factory=MotionBacklashGains)
 
@@ -235,6 +300,45 @@ class VdcConfig:
         return replace(self, **changes).validate()  # type: ignore[arg-type]
 
 
+#: The VDC terms in ``ControllerStatus`` before the backlash and estimate terms.
+_TERMS_HEAD = (
+    TermSpec('required_velocity', 'rad/s',
+             'w_r = theta_d_dot + lambda (theta_d - theta), 2.7.3 with the stable sign'),
+    TermSpec('required_acceleration', 'rad/s^2',
+             'w_r_dot = theta_d_ddot + lambda (theta_d_dot - w), 2.7.3'),
+    TermSpec('required_torque', 'N m',
+             'tau_r incl. gravity and friction compensation, (3.21), (3.59)'),
+    TermSpec('required_force', 'N', 'f_pr = tau_r / r, (3.23), (3.64)'),
+    TermSpec('pressure_force', 'N', 'f_p = A_A p_A - A_B p_B, (3.50)'),
+    TermSpec('required_force_rate', 'N/s',
+             'f_pr_dot, Harrison-Stoten derivative (4.1) of f_pr or of its reference model'),
+    TermSpec('flow_function', 'm^2/s', 'u_fd, required valve flow function (3.60)'),
+    TermSpec('valve_inverse_feasible', '-', '1 if (3.65)-(3.66) held, else 0 (3.61)'),
+)
+#: Units of theta_b_1..3 for each placement (NaN values without an inverse).
+_THETA_B_UNITS = {BsiPlacement.NONE: ('-', '-', '-'), BsiPlacement.VALVE: ('V', '-', 'V'),
+                  BsiPlacement.MOTION: ('deg', '-', 'deg')}
+_THETA_B_MEANING = ('m c_r', 'm', 'm c_l')
+#: The estimate terms: ``estimate_<name>`` in ``Estimates`` order.
+_ESTIMATE_TERMS = tuple(
+    TermSpec(f'estimate_{name}', ESTIMATE_UNITS[name],
+             f'VDC estimate of {name} (Estimates), adapted by the P function (2.24)')
+    for name in ESTIMATE_NAMES)
+
+
+def vdc_term_specs(placement: BsiPlacement) -> tuple[TermSpec, ...]:
+    """The terms of a VDC law with the backlash inverse at ``placement``."""
+    units = _THETA_B_UNITS[BsiPlacement(placement)]
+    theta_b = tuple(
+        TermSpec(f'theta_b_{i + 1}', unit,
+                 f'backlash inverse estimate theta_b{i + 1} = {meaning}, (2.55)-(2.57); '
+                 'NaN without an inverse')
+        for i, (unit, meaning) in enumerate(zip(units, _THETA_B_MEANING, strict=True)))
+    offset = TermSpec('backlash_offset', 'rad',
+                      'piston lead o of the motion placement (0 otherwise)')
+    return (*_TERMS_HEAD, *theta_b, offset, *_ESTIMATE_TERMS)
+
+
 @dataclass(frozen=True)
 class VdcOutput:
     """Every term of one VDC tick, so that a log or bag explains itself.
@@ -253,7 +357,7 @@ class VdcOutput:
         saturated: the command hit the valve limit.
         theta_b: backlash inverse estimate (m c_r, m, m c_l), or None.
         backlash_offset: motion-placement offset [rad] (0 otherwise).
-        estimates: VDC parameter estimates in ``ESTIMATE_NAMES`` order.
+        estimates: the VDC parameter estimates.
     """
 
     u: float
@@ -271,28 +375,72 @@ class VdcOutput:
     saturated: bool
     theta_b: tuple[float, float, float] | None
     backlash_offset: float
-    estimates: tuple[float, ...]
+    estimates: Estimates
+
+    def terms(self) -> dict[str, float]:
+        """``{name: value}`` in ``vdc_term_specs`` order."""
+        nan = math.nan
+        theta_b = self.theta_b if self.theta_b is not None else (nan, nan, nan)
+        out = {'required_velocity': self.omega_r, 'required_acceleration': self.omega_r_dot,
+               'required_torque': self.tau_r, 'required_force': self.f_pr,
+               'pressure_force': self.f_p, 'required_force_rate': self.f_pr_dot,
+               'flow_function': self.u_fd,
+               'valve_inverse_feasible': 1.0 if self.feasible else 0.0,
+               'theta_b_1': theta_b[0], 'theta_b_2': theta_b[1], 'theta_b_3': theta_b[2],
+               'backlash_offset': self.backlash_offset}
+        for name, value in zip(ESTIMATE_NAMES, self.estimates, strict=True):
+            out[f'estimate_{name}'] = value
+        return out
+
+
+_VARIANTS = {BsiPlacement.NONE: '', BsiPlacement.VALVE: 'valve backlash inverse',
+             BsiPlacement.MOTION: 'motion backlash inverse'}
 
 
 class VdcController:
-    """VDC of the rig with optional backlash inverse and parameter adaptation."""
+    """VDC of the rig with optional backlash inverse and parameter adaptation.
 
-    def __init__(self, config: VdcConfig, dt: float) -> None:
+    A ``ControlLaw[VdcConfig]``: the laws ``vdc``, ``vdc_bsi`` and ``vdc_adaptive`` differ
+    only in their configuration.
+    """
+
+    def __init__(self, config: VdcConfig, period: float) -> None:
+        """Build the law for control period ``period`` [s].
+
+        Raises:
+            ControllerError: for an invalid configuration or a period that is not > 0.
+        """
         self.config = config.validate()
-        if not dt > 0.0:
-            raise ControllerError(f'dt = {dt!r} must be > 0')
-        self.dt = dt
+        if not period > 0.0:
+            raise ControllerError(f'control period = {period!r}: must be > 0')
+        self._period = period
+        self._placement = BsiPlacement(config.bsi_placement)
+        self._terms = vdc_term_specs(self._placement)
         self._hs_theta = HarrisonStotenDerivative()
         self._hs_force = HarrisonStotenDerivative()
         sigma = config.gains.gma_sigma
         self._gma = (GmaFilter(sigma), GmaFilter(sigma), GmaFilter(sigma))
-        self._bsi = (AdaptiveBacklashInverse(config.bsi, dt)
-                     if config.bsi_placement == 'valve' else None)
-        self._motion_bsi = (MotionBacklashInverse(config.motion_bsi, dt)
-                            if config.bsi_placement == 'motion' else None)
-        nominal = config.model.estimates()
-        self._nominal = tuple(nominal)
+        self._bsi = (AdaptiveBacklashInverse(config.bsi, period)
+                     if self._placement == BsiPlacement.VALVE else None)
+        self._motion_bsi = (MotionBacklashInverse(config.motion_bsi, period)
+                            if self._placement == BsiPlacement.MOTION else None)
+        self._nominal = config.model.estimates()
+        self.estimates = self._nominal
         self.reset()
+
+    @property
+    def period(self) -> float:
+        """The control period T [s], fixed at construction."""
+        return self._period
+
+    @property
+    def variant(self) -> str:
+        """'' without a backlash inverse, else 'valve backlash inverse' or 'motion ...'."""
+        return _VARIANTS[self._placement]
+
+    def term_specs(self) -> tuple[TermSpec, ...]:
+        """``vdc_term_specs`` of this law's placement."""
+        return self._terms
 
     def reset(self) -> None:
         """Return to the initial estimates and empty filters."""
@@ -304,22 +452,25 @@ class VdcController:
             self._bsi.reset()
         if self._motion_bsi is not None:
             self._motion_bsi.reset()
-        self.estimates = list(self._nominal)
+        self.estimates = self._nominal
+
+    def _theta_b(self) -> tuple[float, float, float] | None:
+        if self._bsi is not None:
+            return (self._bsi.theta_b[0], self._bsi.theta_b[1], self._bsi.theta_b[2])
+        if self._motion_bsi is not None:
+            return self._motion_bsi.theta_b
+        return None
 
     def held(self) -> VdcOutput:
         """The fail-safe output of a period without a law update: 0 V, terms NaN."""
         nan = math.nan
-        theta_b = None
-        if self._bsi is not None:
-            theta_b = (self._bsi.theta_b[0], self._bsi.theta_b[1], self._bsi.theta_b[2])
-        elif self._motion_bsi is not None:
-            theta_b = self._motion_bsi.theta_b
         motion = self._motion_bsi
         return VdcOutput(
             u=0.0, u_d=0.0, error=nan, omega=nan, omega_r=nan, omega_r_dot=nan, tau_r=nan,
             f_pr=nan, f_p=nan, f_pr_dot=nan, u_fd=nan, feasible=False, saturated=False,
-            theta_b=theta_b, backlash_offset=motion.offset if motion is not None else 0.0,
-            estimates=tuple(self.estimates))
+            theta_b=self._theta_b(),
+            backlash_offset=motion.offset if motion is not None else 0.0,
+            estimates=self.estimates)
 
     def resume(self) -> None:
         """Restart the signal windows after a gap; estimates and theta_b stay.
@@ -356,27 +507,33 @@ class VdcController:
         if self._motion_bsi is not None:
             self._motion_bsi.retune(config.motion_bsi)
         nominal = config.model.estimates()
-        self._nominal = tuple(nominal)
+        self._nominal = nominal
         if not config.adaptation.enabled:
-            self.estimates = list(nominal)
+            self.estimates = nominal
             return
         ad = config.adaptation
-        self.estimates = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
-                          for e, n in zip(self.estimates, nominal, strict=True)]
+        self.estimates = Estimates._make(
+            clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
+            for e, n in zip(self.estimates, nominal, strict=True))
 
     @property
     def backlash_inverse(self) -> AdaptiveBacklashInverse | None:
         """The valve-placement backlash inverse, if configured."""
         return self._bsi
 
+    @property
+    def motion_backlash_inverse(self) -> MotionBacklashInverse | None:
+        """The motion-placement backlash inverse, if configured."""
+        return self._motion_bsi
+
     def _valve_model(self) -> ValveModel:
         e = self.estimates
         if not self.config.adaptation.enabled:
             return self.config.model.valve
-        return replace(self.config.model.valve, area_a=e[5], area_b=e[6], c_p1=e[7],
-                       c_n1=e[8], c_p2=e[9], c_n2=e[10])
+        return replace(self.config.model.valve, area_a=e.area_a, area_b=e.area_b,
+                       c_p1=e.c_p1, c_n1=e.c_n1, c_p2=e.c_p2, c_n2=e.c_n2)
 
-    def update(self, reference: Reference, sample: Sample, dt: float) -> VdcOutput:
+    def update(self, reference: Reference, sample: Sample) -> VdcOutput:
         """Compute the valve command for this period (laws in the module docstring).
 
         A NaN or infinite input is not used: the output is ``held()`` (0 V) and no state
@@ -388,6 +545,7 @@ class VdcController:
         g = cfg.gains
         m = cfg.model
         est = self.estimates
+        dt = self._period
         theta = sample.theta
         omega = self._hs_theta.update(theta, dt)
         p_a = self._gma[0].update(sample.p_a)
@@ -399,45 +557,43 @@ class VdcController:
         omega_err = omega_r - omega
         y_gravity = math.sin(theta - m.hanging_angle)
         y_coulomb = math.tanh(omega_r / m.friction_velocity)
-        tau_r = (est[0] * omega_r_dot + est[1] * y_gravity + est[2] * y_coulomb
-                 + est[3] * omega_r + g.k_v * omega_err)
+        tau_r = (est.inertia * omega_r_dot + est.gravity_moment * y_gravity
+                 + est.coulomb * y_coulomb + est.viscous * omega_r + g.k_v * omega_err)
         valve = self._valve_model()
         r = valve.transmission_ratio
         f_pr = tau_r / r
         f_p = valve.area_a * p_a - valve.area_b * p_b
         # The model torque evaluated on the reference: smooth, free of encoder noise.
-        tau_ref = (est[0] * reference.alpha
-                   + est[1] * math.sin(reference.theta - m.hanging_angle)
-                   + est[2] * math.tanh(reference.omega / m.friction_velocity)
-                   + est[3] * reference.omega)
+        tau_ref = (est.inertia * reference.alpha
+                   + est.gravity_moment * math.sin(reference.theta - m.hanging_angle)
+                   + est.coulomb * math.tanh(reference.omega / m.friction_velocity)
+                   + est.viscous * reference.omega)
         f_pr_dot = self._hs_force.update(
-            tau_ref / r if g.force_rate_source == 'reference' else f_pr, dt)
+            tau_ref / r if g.force_rate_source == ForceRateSource.REFERENCE else f_pr, dt)
         lengths = valve.chamber_lengths(theta)
         y_dot = r * omega
         y_c = (f_pr_dot, y_dot / lengths[0], y_dot / lengths[1])
-        u_fd = (est[4] * y_c[0] + est[5] * y_c[1] + est[6] * y_c[2]
+        u_fd = (est.inv_bulk_modulus * y_c[0] + est.area_a * y_c[1] + est.area_b * y_c[2]
                 + g.k_fp * (f_pr - f_p) + g.k_x * r * omega_err)
         motion = self._motion_bsi
         if motion is not None:
-            offset_rate = motion.offset_rate(tau_ref, dt)
+            offset_rate = motion.offset_rate(tau_ref)
             u_fd += r * offset_rate * (valve.area_a / lengths[0] + valve.area_b / lengths[1])
         s, feasible = valve_inverse.invert(u_fd, p_a, p_b, p_s, lengths, valve)
         u_d = max(-g.u_max, min(g.u_max, s))
-        theta_b = None
         v = u_d
         if self._bsi is not None:
             v = self._bsi.inverse(u_d)
             self._bsi.adapt(-error * RAD2DEG)
-            theta_b = (self._bsi.theta_b[0], self._bsi.theta_b[1], self._bsi.theta_b[2])
         elif motion is not None:
             motion.adapt(-error * RAD2DEG)
-            theta_b = motion.theta_b
         u = max(-g.u_max, min(g.u_max, v))
         if cfg.adaptation.enabled:
             # Desired-compensation regressors (reference signals in Y, module docstring).
             force_err = f_pr - f_p
             y_v = valve_inverse.valve_regressor(u_d, p_a, p_b, p_s, lengths, valve)
             y_dot_d = r * reference.omega
+            # Driving signal of each estimate, in ``Estimates`` order.
             drive = (reference.alpha * omega_err,
                      math.sin(reference.theta - m.hanging_angle) * omega_err,
                      math.tanh(reference.omega / m.friction_velocity) * omega_err,
@@ -446,13 +602,15 @@ class VdcController:
                      -force_err * y_v[0], -force_err * y_v[1], -force_err * y_v[2],
                      -force_err * y_v[3])
             ad = cfg.adaptation
-            for i, s_i in enumerate(drive):
-                nominal = self._nominal[i]
-                est[i] = projected_step(est[i], s_i, ad.rho[i], ad.lower_ratio * nominal,
-                                        ad.upper_ratio * nominal, dt)
+            est = Estimates._make([
+                projected_step(e, s_i, rho, ad.lower_ratio * nominal,
+                               ad.upper_ratio * nominal, dt)
+                for e, s_i, rho, nominal in zip(est, drive, ad.rho, self._nominal,
+                                                strict=True)])
+            self.estimates = est
         return VdcOutput(
             u=u, u_d=u_d, error=error, omega=omega, omega_r=omega_r, omega_r_dot=omega_r_dot,
             tau_r=tau_r, f_pr=f_pr, f_p=f_p, f_pr_dot=f_pr_dot, u_fd=u_fd, feasible=feasible,
-            saturated=abs(v) >= g.u_max, theta_b=theta_b,
+            saturated=abs(v) >= g.u_max, theta_b=self._theta_b(),
             backlash_offset=motion.offset if motion is not None else 0.0,
-            estimates=tuple(est))
+            estimates=est)

@@ -6,28 +6,42 @@ import numpy as np
 import pytest
 
 from vdc_bags import bagio, synthetic
+from vdc_common.runlog import RunLog
 from vdc_experiments import analyze
 from vdc_experiments.metrics import THESIS_VELOCITY_DEG_S
 
 
-def known_log(duration: float = 30.0) -> dict:
+def known_log(duration: float = 30.0) -> RunLog:
     t = np.arange(0.0, duration, 1e-3)
     theta_d = np.radians(12.0 + 10.0 * np.sin(t))
     error = np.radians(0.25) * np.sin(5.0 * t)  # 0.25 deg peak error
     theta_b1 = 0.2 + 0.1 * np.exp(-t / 2.0)  # within 5 % of 0.2 after 2 ln(10) = 4.6 s
-    return {
+    return RunLog.from_mapping({
         't': t, 'theta_d': theta_d, 'theta': theta_d - error, 'omega_d': np.radians(10) *
         np.cos(t), 'u': 0.5 * np.sin(t), 'u_d': 0.4 * np.sin(t),
         'saturated': (t < 3.0).astype(float), 'theta_b1': theta_b1,
         'theta_b2': np.ones_like(t), 'theta_b3': np.full_like(t, -0.15),
         'p_a': 60e5 + 5e5 * np.sin(t), 'p_b': 45e5 + 2e5 * np.cos(t), 'p_s': np.full_like(t, 1e7),
         'omega_est': np.zeros_like(t),
-    }
+    })
 
 
 @pytest.fixture(scope='module')
 def bag(tmp_path_factory):
     return synthetic.write_run(known_log(), tmp_path_factory.mktemp('syn') / 'known')
+
+
+def test_the_bag_gives_back_the_run_log(bag):
+    log = bagio.read_run(bag)
+    known = known_log()
+    assert isinstance(log, RunLog) and len(log) == len(known)
+    for name in ('theta_d', 'omega_d', 'theta', 'u', 'u_d', 'saturated', 'theta_b1',
+                 'theta_b2', 'theta_b3', 'p_a', 'p_b', 'p_s', 'omega_est'):
+        np.testing.assert_allclose(log[name], known[name], rtol=0, atol=1e-12, err_msg=name)
+    np.testing.assert_allclose(log.t, known.t, atol=1e-9)
+    np.testing.assert_allclose(log.error, known.theta_d - known.theta, atol=1e-15)
+    assert np.all(np.isnan(log.theta_true)) and np.all(np.isnan(log.omega_true))
+    assert np.all(log.period == 1e-3) and np.all(log.latency == 0.0)
 
 
 def test_known_error_gives_known_metrics(bag):
@@ -60,8 +74,9 @@ def test_convergence_time_definition():
 
 
 def test_report_compares_runs_side_by_side(bag, tmp_path):
-    other = synthetic.write_run({**known_log(), 'theta': known_log()['theta_d']},
-                                tmp_path / 'perfect')
+    perfect = known_log()
+    perfect.theta = perfect.theta_d.copy()
+    other = synthetic.write_run(perfect, tmp_path / 'perfect')
     summary = analyze.analyze([bag, other], tmp_path / 'report', quiet=True)
     assert summary['perfect']['steady_max_abs_error_deg'] == 0.0
     report = (tmp_path / 'report' / 'report.md').read_text()
@@ -86,7 +101,7 @@ def test_unknown_topics_are_ignored(tmp_path):
     writer.close()
     with pytest.raises(bagio.BagError, match='no controller_status'):
         bagio.read_run(extra)
-    assert len(bagio.read_run(path)['t']) == len(log['t'])
+    assert len(bagio.read_run(path)) == len(log)
 
 
 def test_command_line(bag, tmp_path, capsys):

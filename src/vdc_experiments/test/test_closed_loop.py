@@ -1,29 +1,34 @@
 """Closed loops on the plant model: the thesis ranking, determinism, adaptation bounds."""
 
+import math
+
 import numpy as np
 import pytest
 
-from vdc_controller.presets import make_controller, vdc_config
+from hydraulic_plant_sim import HydraulicPlant
+from vdc_common.runlog import RunLog
+from vdc_controller import registry
+from vdc_controller.presets import vdc_config
 from vdc_experiments import closed_loop, config
 
 DURATION = 40.0
 
 
+def simulate(law_name, duration, period=1e-3):
+    law = registry.make_law(law_name, config.controller_parameters(), period)
+    profile = config.reference_profile()
+    plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=period)
+    return closed_loop.run(law, plant, profile, duration)
+
+
 @pytest.fixture(scope='module')
 def runs():
-    flat = config.controller_parameters()
-    plant = config.plant_params()
-    profile = config.reference_profile()
-    logs = {}
-    for law in ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive'):
-        controller = make_controller(law, flat, 1e-3)
-        logs[law] = closed_loop.run(controller, plant, profile, DURATION)
-    return logs
+    return {law: simulate(law, DURATION) for law in ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')}
 
 
 def steady_max(log, window=10.0):
-    steady = log['t'] >= log['t'][-1] - window
-    return float(np.max(np.abs(np.degrees(log['error'][steady]))))
+    steady = log.t >= log.t[-1] - window
+    return float(np.max(np.abs(np.degrees(log.error[steady]))))
 
 
 def test_ranking_pid_vdc_vdc_bsi(runs):
@@ -38,21 +43,98 @@ def test_parameter_adaptation_improves_on_vdc(runs):
 
 
 def test_lock_step_runs_are_deterministic():
-    flat = config.controller_parameters()
-    plant = config.plant_params()
-    profile = config.reference_profile()
-    a = closed_loop.run(make_controller('vdc_adaptive', flat, 1e-3), plant, profile, 2.0)
-    b = closed_loop.run(make_controller('vdc_adaptive', flat, 1e-3), plant, profile, 2.0)
-    for key in closed_loop.LOG_FIELDS:
+    a = simulate('vdc_adaptive', 2.0)
+    b = simulate('vdc_adaptive', 2.0)
+    for key in RunLog.field_names():
         np.testing.assert_array_equal(a[key], b[key])
+
+
+def test_the_log_holds_every_field_and_nan_where_unknown(runs):
+    pid, bsi = runs['pid'], runs['vdc_bsi']
+    n = int(round(DURATION / 1e-3))
+    assert isinstance(pid, RunLog) and len(pid) == n
+    np.testing.assert_array_equal(pid.t, np.arange(n) * 1e-3)
+    for name in RunLog.field_names():
+        if name in ('latency', 'period'):  # no loop timing offline
+            assert np.all(np.isnan(pid[name])), name
+        elif not name.startswith('theta_b'):
+            assert np.all(np.isfinite(pid[name])), name
+    # The PID has no backlash inverse: no theta_b terms, u_d is u.
+    assert all(np.all(np.isnan(pid[f'theta_b{i}'])) for i in (1, 2, 3))
+    np.testing.assert_array_equal(pid.u_d, pid.u)
+    assert all(np.all(np.isfinite(bsi[f'theta_b{i}'])) for i in (1, 2, 3))
+    # The true state is the plant's after the period, not the quantised measurement.
+    assert 0.0 < np.max(np.abs(bsi.theta_true - bsi.theta)) < math.radians(0.2)
+    assert np.max(np.abs(bsi.omega_true)) > 0.5 * np.max(np.abs(bsi.omega_d))
+
+
+def test_law_and_plant_periods_must_agree():
+    law = registry.make_law('pid', config.controller_parameters(), 1e-3)
+    profile = config.reference_profile()
+    plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=2e-3)
+    with pytest.raises(ValueError, match='differs from the plant period'):
+        closed_loop.run(law, plant, profile, 1.0)
+
+
+class ConstantLaw:
+    """A toy law: a constant command, with one term of its own."""
+
+    period = 1e-3
+    variant = ''
+
+    def update(self, reference, sample):
+        return self
+
+    u = u_d = 0.25
+    error = omega = 0.0
+    saturated = False
+
+    def terms(self):
+        return {'theta_b_2': 7.0}
+
+
+class RecordingPlant:
+    """A toy plant: records the commands, reports a fixed state."""
+
+    period = 1e-3
+
+    def __init__(self):
+        self.commands = []
+        self._sample = HydraulicPlant(config.plant_params()).measure()
+
+    def step(self, u):
+        self.commands.append(u)
+
+    def measure(self):
+        return self._sample
+
+    def true_state(self):
+        return {'theta': 1.0, 'omega': 2.0, 'extra': 3.0}
+
+
+def test_any_law_and_any_plant_fit_the_loop():
+    plant = RecordingPlant()
+    log = closed_loop.run(ConstantLaw(), plant, config.reference_profile(), 0.01)
+    assert plant.commands == [0.25] * 10
+    assert np.all(log.theta_true == 1.0) and np.all(log.omega_true == 2.0)
+    assert np.all(np.isnan(log.theta_b1)) and np.all(log.theta_b2 == 7.0)
+
+
+def test_progress_is_reported():
+    fractions = []
+    law = registry.make_law('pid', config.controller_parameters(), 1e-3)
+    profile = config.reference_profile()
+    plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=1e-3)
+    closed_loop.run(law, plant, profile, 1.0, fractions.append, progress_every=0.25)
+    assert fractions == [0.25, 0.5, 0.75, 1.0]
 
 
 def test_adaptive_estimates_stay_within_bounds_in_closed_loop(runs):
     cfg = vdc_config('vdc_adaptive', config.controller_parameters())
     lower, upper = cfg.adaptation.lower_ratio, cfg.adaptation.upper_ratio
     log = runs['vdc_adaptive']
-    assert np.all(np.isfinite(log['u']))
-    tb1, tb3 = log['theta_b1'], log['theta_b3']
+    assert np.all(np.isfinite(log.u))
+    tb1, tb3 = log.theta_b1, log.theta_b3
     assert np.all((tb1 >= 0.0) & (tb1 <= cfg.motion_bsi.c_max))
     assert np.all((tb3 <= 0.0) & (tb3 >= -cfg.motion_bsi.c_max))
     assert lower < 1.0 < upper

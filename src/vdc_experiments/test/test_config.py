@@ -33,11 +33,56 @@ def test_missing_section_and_bad_file(tmp_path):
 
 
 @pytest.mark.parametrize('name', ['plant.yaml', 'controller.yaml', 'trajectory.yaml',
-                                  'bridge.yaml'])
+                                  'bridge.yaml', 'common.yaml'])
 def test_every_value_names_its_source(name):
     text = (config.CONFIG_DIR / name).read_text()
     values = [ln for ln in text.splitlines()
               if re.match(r'\s+\w+:\s*[^\s#]', ln) and 'ros__parameters' not in ln]
-    assert len(values) > 5
+    assert len(values) >= (2 if name == 'common.yaml' else 6)
     missing = [ln.strip() for ln in values if not SOURCE.search(ln)]
     assert not missing, f'{name}: values without a source: {missing}'
+
+
+def test_common_settings_are_stated_once_in_common_yaml():
+    assert config.common_parameters() == {'mode': 'lockstep', 'control_period': 0.001}
+    for name in ('plant.yaml', 'controller.yaml', 'trajectory.yaml', 'bridge.yaml'):
+        text = (config.CONFIG_DIR / name).read_text()
+        stated = [ln.strip() for ln in text.splitlines()
+                  if re.match(r'\s+(sim\.)?(mode|control_period):', ln)]
+        assert not stated, f'{name} restates a common.yaml setting: {stated}'
+
+
+def test_a_node_sees_the_common_settings_as_ros_merges_them(tmp_path):
+    # ROS applies common.yaml's /**, then the node file's /**, then its own section.
+    common = tmp_path / 'common.yaml'
+    common.write_text('/**:\n  ros__parameters: {mode: lockstep, control_period: 0.001}\n')
+    own = tmp_path / 'node.yaml'
+    own.write_text('/**:\n  ros__parameters: {control_period: 0.002, x: 1}\n'
+                   'my_node:\n  ros__parameters: {x: 2, s: {y: 3}}\n')
+    flat = config.load_node_parameters(own, 'my_node', common=common)
+    assert flat == {'mode': 'lockstep', 'control_period': 0.002, 'x': 2, 's.y': 3}
+    assert config.load_node_parameters(own, 'my_node', common=None) == {
+        'control_period': 0.002, 'x': 2, 's.y': 3}
+    # By default the common file is config/common.yaml: the nodes' own files get its values.
+    plant = config.load_node_parameters(config.CONFIG_DIR / 'plant.yaml', 'hydraulic_plant_sim')
+    assert plant['mode'] == 'lockstep' and plant['control_period'] == 0.001
+
+
+def test_node_settings_leave_the_common_ones_out():
+    flat = config.controller_parameters()
+    assert 'mode' not in flat and 'control_period' not in flat
+    assert 'mode' not in config.trajectory_parameters()
+    settings = config.plant_settings()
+    assert settings['initial_angle'] == 0.20943951 == config.plant_initial_angle()
+    assert settings['command_timeout'] == 0.02
+    assert 'mode' not in settings and 'control_period' not in settings
+
+
+def test_bad_common_file_is_named(tmp_path):
+    path = tmp_path / 'common.yaml'
+    path.write_text('/**:\n  ros__parameters: {mode: lockstep}\n')
+    with pytest.raises(config.ConfigError, match='control_period'):
+        config.common_parameters(path)
+    with pytest.raises(config.ConfigError, match='common.yaml'):
+        config.load_node_parameters(config.CONFIG_DIR / 'plant.yaml', 'hydraulic_plant_sim',
+                                    common=tmp_path / 'missing' / 'common.yaml')

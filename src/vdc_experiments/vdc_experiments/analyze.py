@@ -24,11 +24,12 @@ from typing import Any
 import numpy as np
 
 from vdc_bags import bagio
+from vdc_common.runlog import Array, RunLog
 from vdc_common.units import BAR
-from vdc_experiments import offline
+from vdc_experiments.report import format_table, summarize
 
 
-def convergence_time(t: np.ndarray, values: np.ndarray, tolerance: float = 0.05) -> float:
+def convergence_time(t: Array, values: Array, tolerance: float = 0.05) -> float:
     """Time [s] from the start after which ``values`` stays within 5 % of its final value.
 
     The band is tolerance * |final| (and at least 1e-12). NaN when the signal is all NaN.
@@ -48,7 +49,7 @@ def convergence_time(t: np.ndarray, values: np.ndarray, tolerance: float = 0.05)
     return float(t[last + 1] - t[0])
 
 
-def _percentiles(values: np.ndarray) -> dict[str, float]:
+def _percentiles(values: Array) -> dict[str, float]:
     values = values[np.isfinite(values)]
     if len(values) == 0:
         return {'p50': math.nan, 'p99': math.nan, 'max': math.nan}
@@ -56,34 +57,25 @@ def _percentiles(values: np.ndarray) -> dict[str, float]:
             'max': float(np.max(values))}
 
 
-def run_metrics(log: dict[str, np.ndarray], steady_window: float = 20.0) -> dict[str, Any]:
+def run_metrics(log: RunLog, steady_window: float = 20.0) -> dict[str, Any]:
     """The offline summary keys plus pressures, theta_b convergence and loop timing."""
-    entry = offline.summarize(log, steady_window=steady_window)
-    entry['peak_pressure_a_bar'] = float(np.nanmax(log['p_a'])) / BAR
-    entry['peak_pressure_b_bar'] = float(np.nanmax(log['p_b'])) / BAR
-    entry['peak_pressure_supply_bar'] = float(np.nanmax(log['p_s'])) / BAR
+    entry = summarize(log, steady_window=steady_window)
+    entry['peak_pressure_a_bar'] = float(np.nanmax(log.p_a)) / BAR
+    entry['peak_pressure_b_bar'] = float(np.nanmax(log.p_b)) / BAR
+    entry['peak_pressure_supply_bar'] = float(np.nanmax(log.p_s)) / BAR
     entry['theta_b_convergence_s'] = (
         None if entry['theta_b_final'] is None else
-        [convergence_time(log['t'], log[f'theta_b{i}']) for i in (1, 2, 3)])
-    entry['period_s'] = _percentiles(log['period'])
-    entry['latency_s'] = _percentiles(log['latency'])
-    entry['ticks'] = int(len(log['t']))
-    entry['duration_s'] = float(log['t'][-1] - log['t'][0]) if len(log['t']) else 0.0
+        [convergence_time(log.t, log[f'theta_b{i}']) for i in (1, 2, 3)])
+    entry['period_s'] = _percentiles(log.period)
+    entry['latency_s'] = _percentiles(log.latency)
+    entry['ticks'] = len(log)
+    entry['duration_s'] = float(log.t[-1] - log.t[0]) if len(log) else 0.0
     return entry
 
 
 def run_name(path: Path) -> str:
     """A run's name: the bag directory's (or .mcap file's) stem."""
     return path.stem if path.suffix == '.mcap' else path.name
-
-
-def plot_log(log: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The keys ``plots.run_figure`` reads: the shaft velocity is the measured one."""
-    from vdc_experiments.metrics import measured_velocity
-
-    out = dict(log)
-    out['omega_true'] = measured_velocity(log['t'], log['theta'])
-    return out
 
 
 def extra_table(summary: dict[str, dict[str, Any]]) -> str:
@@ -108,7 +100,7 @@ def analyze(paths: Sequence[Path], out: Path, steady_window: float = 20.0,
     """Analyse every run in ``paths``; write summary.json, report.md and figures to ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     summary: dict[str, dict[str, Any]] = {}
-    logs: dict[str, dict[str, np.ndarray]] = {}
+    logs: dict[str, RunLog] = {}
     for path in paths:
         name = run_name(path)
         start = time.monotonic()
@@ -127,20 +119,19 @@ def analyze(paths: Sequence[Path], out: Path, steady_window: float = 20.0,
         summary[name] = entry
         logs[name] = log
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-    lines = ['# Run comparison', '', offline.format_table(summary), '',
+    lines = ['# Run comparison', '', format_table(summary), '',
              extra_table(summary), '']
     if plots:
         from vdc_experiments import plots as plotting
 
         for name, log in logs.items():
-            plotting.run_figure(name, plot_log(log), out / f'fig_{name}.png')
-        plotting.comparison_figure({k: plot_log(v) for k, v in logs.items()},
-                                   out / 'fig_error_comparison.png')
+            plotting.run_figure(name, log, out / f'fig_{name}.png')
+        plotting.comparison_figure(logs, out / 'fig_error_comparison.png')
         lines += ['![tracking errors overlaid](fig_error_comparison.png)', '']
         lines += [f'![{name}](fig_{name}.png)' for name in logs]
     (out / 'report.md').write_text('\n'.join(lines) + '\n')
     if not quiet:
-        print(offline.format_table(summary))
+        print(format_table(summary))
         print()
         print(extra_table(summary))
         print(f'\nwrote {out}/summary.json, report.md and figures')

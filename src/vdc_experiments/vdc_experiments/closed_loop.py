@@ -1,80 +1,85 @@
-"""Lock-step closed loop of plant, controller and reference, with a per-tick log.
+"""Lock-step closed loop of a plant, a control law and a reference, with a per-tick log.
 
 Each period k: sample the sensors, evaluate the reference at t_k, compute the command,
-hold it for dt while the plant integrates. No clock is read: ``t_k = k dt``.
+hold it for one period while the plant integrates. No clock is read: ``t_k = k T``, with
+T the law's period (which must be the plant's).
+
+Any ``ControlLaw`` and any ``Plant`` fit: the loop reads only the law's common output and
+its terms by name (``theta_b_1..3``, NaN for a law without them) and the plant's true state
+by name (``theta``, ``omega``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
-import numpy as np
-
-from hydraulic_plant_sim import HydraulicPlant, PlantParams
+from hydraulic_plant_sim import Plant
 from trajectory_gen import Profile
-from vdc_controller.pid import PidController
+from vdc_common.runlog import RunLog
+from vdc_controller.law import ControlLaw
 from vdc_controller.types import Reference
-from vdc_controller.vdc import VdcController
 
-LOG_FIELDS = ('t', 'theta_d', 'omega_d', 'theta', 'theta_true', 'omega_true', 'error',
-              'u_d', 'u', 'p_a', 'p_b', 'p_s', 'theta_b1', 'theta_b2', 'theta_b3',
-              'omega_est', 'saturated')
-
-Controller = PidController | VdcController
 Progress = Callable[[float], None]
 
 
-def run(controller: Controller, plant_params: PlantParams, profile: Profile, duration: float,
-        dt: float = 1e-3, progress: Progress | None = None, progress_every: float = 5.0
-        ) -> dict[str, np.ndarray]:
-    """Simulate ``duration`` seconds at control period ``dt``.
-
-    The plant starts at rest, in static equilibrium at theta_d(0).
+def run(law: ControlLaw[Any], plant: Plant, profile: Profile, duration: float,
+        progress: Progress | None = None, progress_every: float = 5.0) -> RunLog:
+    """Simulate ``duration`` seconds at the law's control period.
 
     Args:
-        controller: a PID or VDC controller (fresh or reset).
-        plant_params: plant parameters.
+        law: a control law (fresh or reset).
+        plant: the plant, in its initial state (e.g. at rest at theta_d(0)).
         profile: reference trajectory.
         duration: simulated time [s].
-        dt: control period [s].
         progress: called with the fraction done every ``progress_every`` simulated seconds.
         progress_every: progress interval [s].
+
+    Returns:
+        The run log; ``latency`` and ``period`` are NaN (no loop timing offline).
+
+    Raises:
+        ValueError: if the law's period is not the plant's.
     """
+    dt = law.period
+    if dt != plant.period:
+        raise ValueError(f'control period {dt!r} s differs from the plant period '
+                         f'{plant.period!r} s')
     steps = int(round(duration / dt))
-    plant = HydraulicPlant(plant_params, theta0=profile(0.0)[0], period=dt)
-    log = {name: np.zeros(steps) for name in LOG_FIELDS}
+    log = RunLog.nan(steps)
     every = max(1, int(round(progress_every / dt)))
-    is_vdc = isinstance(controller, VdcController)
     nan = math.nan
+    t_log, theta_d_log, omega_d_log, theta_log = log.t, log.theta_d, log.omega_d, log.theta
+    theta_true_log, omega_true_log = log.theta_true, log.omega_true
+    error_log, u_d_log, u_log, saturated_log = log.error, log.u_d, log.u, log.saturated
+    omega_est_log, p_a_log, p_b_log, p_s_log = log.omega_est, log.p_a, log.p_b, log.p_s
+    tb1_log, tb2_log, tb3_log = log.theta_b1, log.theta_b2, log.theta_b3
     for k in range(steps):
         t = k * dt
         sample = plant.measure()
         th_d, om_d, al_d = profile(t)
-        out = controller.update(Reference(th_d, om_d, al_d), sample, dt)
+        out = law.update(Reference(th_d, om_d, al_d), sample)
         plant.step(out.u)
-        log['t'][k] = t
-        log['theta_d'][k] = th_d
-        log['omega_d'][k] = om_d
-        log['theta'][k] = sample.theta
-        log['error'][k] = out.error
-        log['u'][k] = out.u
-        log['p_a'][k] = sample.p_a
-        log['p_b'][k] = sample.p_b
-        log['p_s'][k] = sample.p_s
-        log['omega_est'][k] = out.omega
-        log['saturated'][k] = 1.0 if out.saturated else 0.0
-        log['theta_true'][k] = plant.x[4]
-        log['omega_true'][k] = plant.x[5]
-        if is_vdc:
-            log['u_d'][k] = out.u_d
-            tb = out.theta_b
-            log['theta_b1'][k] = tb[0] if tb else nan
-            log['theta_b2'][k] = tb[1] if tb else nan
-            log['theta_b3'][k] = tb[2] if tb else nan
-        else:
-            log['u_d'][k] = out.u
-            log['theta_b1'][k] = log['theta_b2'][k] = log['theta_b3'][k] = nan
+        state = plant.true_state()
+        terms = out.terms()
+        t_log[k] = t
+        theta_d_log[k] = th_d
+        omega_d_log[k] = om_d
+        theta_log[k] = sample.theta
+        error_log[k] = out.error
+        u_d_log[k] = out.u_d
+        u_log[k] = out.u
+        p_a_log[k] = sample.p_a
+        p_b_log[k] = sample.p_b
+        p_s_log[k] = sample.p_s
+        omega_est_log[k] = out.omega
+        saturated_log[k] = 1.0 if out.saturated else 0.0
+        theta_true_log[k] = state['theta']
+        omega_true_log[k] = state['omega']
+        tb1_log[k] = terms.get('theta_b_1', nan)
+        tb2_log[k] = terms.get('theta_b_2', nan)
+        tb3_log[k] = terms.get('theta_b_3', nan)
         if progress is not None and (k + 1) % every == 0:
             progress((k + 1) / steps)
     return log

@@ -19,13 +19,13 @@ import math
 
 import numpy as np
 
+from vdc_common.runlog import Array
 from vdc_common.units import RAD2DEG
 
 THESIS_VELOCITY_DEG_S = 57.2958
 
 
-def measured_velocity(t: np.ndarray, theta: np.ndarray, half_window: float = 0.1
-                      ) -> np.ndarray:
+def measured_velocity(t: Array, theta: Array, half_window: float = 0.1) -> Array:
     """Shaft velocity [rad/s] from the quantised angle: central difference over +-0.1 s.
 
     One encoder count over 0.2 s is 0.44 deg/s, against 10 deg/s of motion; a
@@ -43,8 +43,8 @@ def measured_velocity(t: np.ndarray, theta: np.ndarray, half_window: float = 0.1
     return velocity
 
 
-def tracking_metrics(t: np.ndarray, theta_d: np.ndarray, theta: np.ndarray,
-                     saturated: np.ndarray, steady_window: float = 20.0) -> dict[str, float]:
+def tracking_metrics(t: Array, theta_d: Array, theta: Array, saturated: Array,
+                     steady_window: float = 20.0) -> dict[str, float]:
     """The comparison metrics of one run.
 
     Args:

@@ -23,18 +23,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from vdc_controller.presets import make_controller
+from hydraulic_plant_sim import HydraulicPlant
+from vdc_common.runlog import RunLog
+from vdc_controller import registry
 from vdc_experiments import closed_loop, config
-from vdc_experiments.metrics import tracking_metrics
-
-# The four controllers the issue and the controller node's ``law`` parameter name.
-MAIN_RUNS = ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')
-# The thesis max|e| measured on the rig (4.4), for the comparison.
-THESIS_MAX_ERROR_DEG = {'pid': 5.3319, 'vdc': 1.7732, 'vdc_bsi': 0.2761}
-SUMMARY_KEYS = ('max_abs_error_deg', 'steady_max_abs_error_deg', 'rms_error_deg', 'mu_s',
-                'mu_thesis_s', 'valve_saturation_fraction', 'theta_b_final')
+from vdc_experiments.report import format_table, summarize, thesis_comparison
 
 
 @dataclass(frozen=True)
@@ -47,12 +40,16 @@ class RunSpec:
     description: str = ''
 
 
-RUNS = (
-    RunSpec('pid', 'pid', description='PID, Table 4.1 gains'),
-    RunSpec('vdc', 'vdc', description='VDC, Table 4.1 gains, gravity in the model'),
-    RunSpec('vdc_bsi', 'vdc_bsi', description='VDC + adaptive backlash inverse (motion)'),
-    RunSpec('vdc_adaptive', 'vdc_adaptive',
-            description='VDC + backlash inverse + P-function parameter adaptation'),
+# What the built-in laws' runs are, as configured in controller.yaml (summary.json's
+# ``description``); a law not named here is described by its registry line.
+RUN_DESCRIPTIONS = {
+    'pid': 'PID, Table 4.1 gains',
+    'vdc': 'VDC, Table 4.1 gains, gravity in the model',
+    'vdc_bsi': 'VDC + adaptive backlash inverse (motion)',
+    'vdc_adaptive': 'VDC + backlash inverse + P-function parameter adaptation',
+}
+# Variants of registered laws that the comparison adds (the thesis's own choices).
+VARIANTS = (
     RunSpec('vdc_bsi_valve', 'vdc_bsi', {'bsi_placement': 'valve'},
             description='VDC + adaptive backlash inverse on the valve signal (thesis App. D)'),
     RunSpec('vdc_eq3_20', 'vdc',
@@ -61,7 +58,18 @@ RUNS = (
 )
 
 
-def _progress_printer(name: str, duration: float) -> Any:
+def default_runs() -> tuple[RunSpec, ...]:
+    """One run per registered law (registry order, plug-ins included), then ``VARIANTS``."""
+    laws = tuple(RunSpec(name, name, description=RUN_DESCRIPTIONS.get(
+        name, registry.get(name).description)) for name in registry.names())
+    return laws + VARIANTS
+
+
+# The runs of the laws registered when this module was imported (the built-in ones).
+RUNS = default_runs()
+
+
+def _progress_printer(name: str, duration: float) -> closed_loop.Progress:
     start = time.monotonic()
 
     def report(fraction: float) -> None:
@@ -74,89 +82,43 @@ def _progress_printer(name: str, duration: float) -> Any:
 
 def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
             quiet: bool = False, plant_overrides: dict[str, Any] | None = None
-            ) -> tuple[str, dict[str, Any], dict[str, np.ndarray], float]:
+            ) -> tuple[str, dict[str, Any], RunLog, float]:
     """Simulate one run; return its name, summary entry, log and wall time [s]."""
     flat = config.controller_parameters()
     flat.update(spec.overrides)
-    controller = make_controller(spec.law, flat, dt)
-    plant = config.plant_params()
+    law = registry.make_law(spec.law, flat, dt)
+    params = config.plant_params()
     if plant_overrides:
-        plant = plant.replace(**plant_overrides)
+        params = params.replace(**plant_overrides)
     profile = config.reference_profile()
+    plant = HydraulicPlant(params, theta0=profile(0.0)[0], period=dt)
     progress = None if quiet else _progress_printer(spec.name, duration)
     start = time.perf_counter()
-    log = closed_loop.run(controller, plant, profile, duration, dt, progress,
+    log = closed_loop.run(law, plant, profile, duration, progress,
                           progress_every=max(duration / 4.0, dt))
     wall = time.perf_counter() - start
-    summary = summarize(log, spec)
+    summary = summarize(log)
+    summary['law'] = spec.law
+    summary['description'] = spec.description
     if out is not None:
-        np.savez_compressed(out / f'{spec.name}.npz', **log)
+        log.save(out / f'{spec.name}.npz')
     return spec.name, summary, log, wall
 
 
-def summarize(log: dict[str, np.ndarray], spec: RunSpec | None = None,
-              steady_window: float = 20.0) -> dict[str, Any]:
-    """Summary entry of one run (``SUMMARY_KEYS`` plus a description)."""
-    metrics = tracking_metrics(log['t'], log['theta_d'], log['theta'],
-                               log['saturated'], steady_window=steady_window)
-    theta_b = None
-    if not math.isnan(float(log['theta_b1'][-1])):
-        theta_b = [float(log[f'theta_b{i}'][-1]) for i in (1, 2, 3)]
-    entry: dict[str, Any] = {key: metrics[key] for key in SUMMARY_KEYS[:-1]}
-    entry['theta_b_final'] = theta_b
-    entry['max_velocity_deg_s'] = metrics['max_velocity_deg_s']
-    if spec is not None:
-        entry['law'] = spec.law
-        entry['description'] = spec.description
-    return entry
-
-
-def format_table(summary: dict[str, dict[str, Any]]) -> str:
-    """Markdown table of the comparison, one row per run."""
-    header = ('| run | max\\|e\\| [deg] | max\\|e\\| last 20 s [deg] | RMS last 20 s [deg] '
-              '| mu, measured max velocity [s] | mu, thesis /57.2958 [s] | valve saturated '
-              '| theta_b final |')
-    rule = '|' + '---|' * 8
-    rows = [header, rule]
-    for name, s in summary.items():
-        tb = s['theta_b_final']
-        tb_text = '-' if tb is None else '(' + ', '.join(f'{v:.4g}' for v in tb) + ')'
-        rows.append(
-            f"| {name} | {s['max_abs_error_deg']:.3f} | {s['steady_max_abs_error_deg']:.3f} "
-            f"| {s['rms_error_deg']:.3f} | {s['mu_s']:.4f} | {s['mu_thesis_s']:.4f} "
-            f"| {100.0 * s['valve_saturation_fraction']:.2f} % | {tb_text} |")
-    return '\n'.join(rows)
-
-
-def thesis_comparison(summary: dict[str, dict[str, Any]]) -> str:
-    """Markdown table: simulated steady max|e| against the rig's, and their ratios."""
-    rows = ['| controller | rig max\\|e\\| [deg] (thesis 4.4) | simulated steady max\\|e\\| '
-            '[deg] |', '|---|---|---|']
-    for name, rig in THESIS_MAX_ERROR_DEG.items():
-        if name in summary:
-            simulated = summary[name]['steady_max_abs_error_deg']
-            rows.append(f'| {name} | {rig:.3f} | {simulated:.3f} |')
-    sim = {k: summary[k]['steady_max_abs_error_deg'] for k in THESIS_MAX_ERROR_DEG
-           if k in summary}
-    if len(sim) == 3:
-        rig = THESIS_MAX_ERROR_DEG
-        rows.append('')
-        rows.append(f"Ratios PID/VDC: rig {rig['pid'] / rig['vdc']:.2f}, simulated "
-                    f"{sim['pid'] / sim['vdc']:.2f}. VDC/VDC+BSI: rig "
-                    f"{rig['vdc'] / rig['vdc_bsi']:.2f}, simulated "
-                    f"{sim['vdc'] / sim['vdc_bsi']:.2f}.")
-    return '\n'.join(rows)
-
-
-def run_experiment(duration: float, out: Path, dt: float = 1e-3,
-                   runs: Sequence[RunSpec] = RUNS, workers: int = 2, plots: bool = True,
+def run_experiment(duration: float, out: Path, dt: float | None = None,
+                   runs: Sequence[RunSpec] | None = None, workers: int = 2, plots: bool = True,
                    quiet: bool = False, plant_overrides: dict[str, Any] | None = None
                    ) -> dict[str, dict[str, Any]]:
     """Run ``runs`` for ``duration`` s each; write summary, table, logs and figures.
 
+    ``dt`` defaults to ``control_period`` of ``config/common.yaml``; ``runs`` to
+    ``default_runs()``: every law registered by now, and the variants.
+
     ``plant_overrides`` changes plant parameters (by ``PlantParams`` field name) for a
     sensitivity study; the controllers keep their configured models.
     """
+    dt = config.common_parameters()['control_period'] if dt is None else dt
+    runs = default_runs() if runs is None else runs
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     jobs = [(spec, duration, dt, out, quiet, plant_overrides) for spec in runs]
@@ -180,7 +142,7 @@ def run_experiment(duration: float, out: Path, dt: float = 1e-3,
 
         for name, log in logs.items():
             plotting.run_figure(name, log, out / f'fig_{name}.png')
-        plotting.comparison_figure({k: logs[k] for k in MAIN_RUNS if k in logs},
+        plotting.comparison_figure({k: logs[k] for k in registry.names() if k in logs},
                                    out / 'fig_error_comparison.png')
     if not quiet:
         print(table)
@@ -212,7 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='simulated seconds per controller (thesis: 120)')
     parser.add_argument('--out', type=Path, default=Path('results/offline'),
                         help='output directory')
-    parser.add_argument('--dt', type=float, default=1e-3, help='control period [s]')
+    parser.add_argument('--dt', type=float, default=None,
+                        help='control period [s] (default: control_period of common.yaml)')
     parser.add_argument('--workers', type=int, default=2, help='worker processes')
     parser.add_argument('--no-plots', action='store_true', help='skip the figures')
     parser.add_argument('--only', default='', help='comma-separated run names (default: all)')
@@ -226,16 +189,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not sep:
             parser.error(f'--set-plant {item!r}: expected NAME=VALUE')
         overrides[name] = _parse_value(value)
-    runs = RUNS
+    runs = default_runs()
     if args.only:
         wanted = args.only.split(',')
-        unknown = sorted(set(wanted) - {spec.name for spec in RUNS})
+        unknown = sorted(set(wanted) - {spec.name for spec in runs})
         if unknown:
-            parser.error(f'--only: unknown runs {unknown}; known: {[s.name for s in RUNS]}')
-        runs = tuple(spec for spec in RUNS if spec.name in wanted)
+            parser.error(f'--only: unknown runs {unknown}; known: {[s.name for s in runs]}')
+        runs = tuple(spec for spec in runs if spec.name in wanted)
     if not (args.duration > 0.0 and math.isfinite(args.duration)):
         parser.error('--duration must be a positive number of seconds')
-    if not 0.0 < args.dt <= 0.01:
+    if args.dt is not None and not 0.0 < args.dt <= 0.01:
         parser.error('--dt must lie in (0, 0.01] s')
     try:
         from hydraulic_plant_sim import PlantParams

@@ -1,4 +1,8 @@
-"""Thesis-style figures (Figures 4.2-4.10, C.1-C.10) from run logs."""
+"""Thesis-style figures (Figures 4.2-4.10, C.1-C.10) from run logs.
+
+A log from ``closed_loop`` has the true shaft velocity; a log from a bag has NaN there, and
+the velocity panel shows the velocity measured from the encoder instead (labelled so).
+"""
 
 from __future__ import annotations
 
@@ -12,14 +16,23 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from vdc_common.runlog import Array, RunLog
 from vdc_common.units import BAR, RAD2DEG
+from vdc_experiments.metrics import measured_velocity
 
 
-def _decimate(log: Mapping[str, np.ndarray], step: int) -> dict[str, np.ndarray]:
-    return {k: v[::step] for k, v in log.items()}
+def _decimate(log: RunLog, step: int) -> RunLog:
+    return log.slice(None, None, step)
 
 
-def _turning_point_window(t: np.ndarray, theta_d: np.ndarray, span: float = 1.2
+def shaft_velocity(log: RunLog) -> tuple[Array, str]:
+    """The true shaft velocity [rad/s] if the log has it, else the encoder's; and a label."""
+    if np.all(np.isnan(log.omega_true)):
+        return measured_velocity(log.t, log.theta), 'shaft (from the encoder)'
+    return log.omega_true, 'shaft'
+
+
+def _turning_point_window(t: Array, theta_d: Array, span: float = 1.2
                           ) -> tuple[float, float]:
     """A window around the last maximum of the reference (where backlash shows)."""
     n = len(t)
@@ -29,7 +42,7 @@ def _turning_point_window(t: np.ndarray, theta_d: np.ndarray, span: float = 1.2
     return centre - span / 2.0, centre + span / 2.0
 
 
-def run_figure(name: str, log: Mapping[str, np.ndarray], path: Path) -> Path:
+def run_figure(name: str, log: RunLog, path: Path) -> Path:
     """One multi-panel figure per run, equivalent to the thesis's per-controller figures.
 
     Panels: tracking and zoom (4.2/4.4/4.8), error (4.3/4.5/4.9), valve signal before and
@@ -62,7 +75,8 @@ def run_figure(name: str, log: Mapping[str, np.ndarray], path: Path) -> Path:
     ax[4].set_ylabel('pressure [bar]')
     ax[4].set_title('system pressures')
     ax[5].plot(t, d['omega_d'] * RAD2DEG, label='reference')
-    ax[5].plot(t, d['omega_true'] * RAD2DEG, label='shaft', lw=0.6)
+    velocity, label = shaft_velocity(log)
+    ax[5].plot(t, velocity[::5] * RAD2DEG, label=label, lw=0.6)
     ax[5].set_ylabel('velocity [deg/s]')
     ax[5].set_title('arm velocity')
     if np.all(np.isnan(d['theta_b1'])):
@@ -86,7 +100,7 @@ def run_figure(name: str, log: Mapping[str, np.ndarray], path: Path) -> Path:
     return path
 
 
-def comparison_figure(logs: Mapping[str, Mapping[str, np.ndarray]], path: Path) -> Path:
+def comparison_figure(logs: Mapping[str, RunLog], path: Path) -> Path:
     """Tracking errors of all runs overlaid, full run and steady state (Figure 4.10)."""
     fig, axes = plt.subplots(2, 1, figsize=(12, 8))
     for name, log in logs.items():

@@ -15,35 +15,37 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-import numpy as np
-
-from hydraulic_plant_sim import PlantParams
+from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from trajectory_gen import Step
+from vdc_common.runlog import Array
 from vdc_common.units import DEG
 from vdc_controller.pid import PidController, PidGains, ZieglerNicholsResult, find_critical_gain
 from vdc_experiments import closed_loop, config
 
 
-def p_only_experiment(plant: PlantParams, kp: float, duration: float = 6.0,
+def p_only_experiment(params: PlantParams, kp: float, duration: float = 6.0,
                       settle: float = 1.0, step: float = 0.5 * DEG, dt: float = 1e-3
-                      ) -> tuple[np.ndarray, np.ndarray]:
+                      ) -> tuple[Array, Array]:
     """Closed loop with u = k_P e after a ``step`` [rad] at t = 0.2 s.
+
+    The plant starts at rest at the bias.
 
     Returns:
         Time [s] and true shaft angle [rad] after ``settle`` seconds (the oscillation).
     """
     bias = 12.0 * DEG
     profile = Step(initial=bias, final=bias + step, t_step=0.2).validate()
-    controller = PidController(PidGains(kp=kp, ki=0.0, kd=0.0))
-    log = closed_loop.run(controller, plant, profile, duration, dt)
-    keep = log['t'] >= settle
-    return log['t'][keep], log['theta_true'][keep]
+    law = PidController(PidGains(kp=kp, ki=0.0, kd=0.0), dt)
+    plant = HydraulicPlant(params, theta0=profile(0.0)[0], period=dt)
+    log = closed_loop.run(law, plant, profile, duration)
+    keep = log.t >= settle
+    return log.t[keep], log.theta_true[keep]
 
 
-def tune(plant: PlantParams | None = None, k_low: float = 5.0, k_high: float = 2000.0,
+def tune(params: PlantParams | None = None, k_low: float = 5.0, k_high: float = 2000.0,
          iterations: int = 12) -> ZieglerNicholsResult:
     """Find k_c and T_c on the model and return the Z-N result."""
-    plant = config.plant_params() if plant is None else plant
+    plant = config.plant_params() if params is None else params
     return find_critical_gain(lambda kp: p_only_experiment(plant, kp), k_low, k_high,
                               iterations)
 

@@ -102,7 +102,8 @@ def bridge_alone(tmp_path, request):
     probe = Probe(watch=('encoder', 'diagnostics'))
     g = graph.Graph()
     g.start('bridge', graph.node_command('bridge', {
-        'local_port': bridge_port, 'target_port': target_port}), tmp_path / 'logs')
+        'mode': 'realtime', 'local_port': bridge_port, 'target_port': target_port}),
+        tmp_path / 'logs')
     status: list = []
     from vdc_interfaces.msg import BridgeStatus
 
@@ -466,7 +467,7 @@ def test_a_port_in_use_stops_the_bridge_with_one_line(tmp_path):
     taken = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     taken.bind(('', bridge_port))
     try:
-        cmd = graph.node_command('bridge', {'local_port': bridge_port,
+        cmd = graph.node_command('bridge', {'mode': 'realtime', 'local_port': bridge_port,
                                             'target_port': target_port})
         result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
     finally:

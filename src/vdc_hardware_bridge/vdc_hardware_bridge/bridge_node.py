@@ -17,20 +17,25 @@ Lifecycle (like a ros2_control hardware component):
 ``autostart`` (default true) configures and activates at start-up, as ``ros2 run`` users
 expect; a lifecycle manager sets it false and drives the transitions.
 
-Fail-safes: the dead-man sends 0 V when no valid command is ``safety.command_timeout``
-old (checked every 2 ms); invalid commands are rejected and counted; an over-pressure or
-an angle outside the soft limits latches a fault (0 V) until ``~/clear_fault``
-(std_srvs/Trigger) succeeds; malformed, duplicated, reordered and late datagrams are
-dropped and counted; a new target session (a restart) is reported and followed without
-restarting the node. ``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
+Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.FORGET``): the
+dead-man sends 0 V when no valid command is ``safety.command_timeout`` old (checked every
+2 ms); invalid commands are rejected and counted; an over-pressure or an angle outside the
+soft limits latches a fault (0 V) until ``~/clear_fault`` (std_srvs/Trigger) succeeds;
+malformed, duplicated, reordered and late datagrams are dropped and counted; a new target
+session (a restart) is reported and followed without restarting the node.
+``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
 
-Modes: ``realtime`` stamps samples with the node clock and forwards each command at once;
-``lockstep`` follows a lock-step target: sample k becomes ``/clock`` = k T and samples
-stamped k T once ``required_subscribers`` are in the graph, and the command stamped k T is
-sent as the answer to sample k (again if the target re-sends the sample).
+Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.yaml``,
+declared through ``vdc_ros_common.params.declare_common``; in front of the rig the bridge
+runs ``mode:=realtime``): ``realtime`` stamps samples with the node clock and forwards each
+command at once; ``lockstep`` follows a lock-step target: sample k becomes ``/clock`` = k T
+and samples stamped k T once ``required_subscribers`` have been in the graph for 0.5 s
+(``vdc_common.start_gate.StartGate``), and the command stamped k T is sent as the answer to
+sample k (again if the target re-sends the sample).
 
 Run: ``ros2 run vdc_hardware_bridge hardware_bridge --ros-args --params-file
-config/bridge.yaml``
+config/bridge.yaml --params-file config/common.yaml -p mode:=realtime`` (common.yaml after
+the node's file, so that ``-p`` overrides win: ``vdc_bringup.graph``)
 """
 
 from __future__ import annotations
@@ -48,7 +53,9 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
-from vdc_common.valve_guard import SafetyLimits, ValveGuard
+from vdc_common.modes import Mode
+from vdc_common.start_gate import StartGate
+from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import (
     FLAG_LOCKSTEP,
@@ -64,12 +71,10 @@ from vdc_hardware_bridge.protocol import (
 from vdc_interfaces.msg import BridgeStatus, ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
-from vdc_ros_common.params import ParameterError, declare_tree, parse_required
+from vdc_ros_common.params import ParameterError, declare_common, declare_tree, parse_required
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 DEFAULTS: dict[str, Any] = {
-    'mode': 'realtime',
-    'control_period': 0.001,
     'target_host': '127.0.0.1',
     'target_port': 47002,
     'local_port': 47001,
@@ -82,8 +87,6 @@ DEFAULTS: dict[str, Any] = {
        for f in dataclasses.fields(SafetyLimits)},
 }
 DESCRIPTIONS = {
-    'mode': 'realtime (wall clock) | lockstep (follow a lock-step target, publish /clock)',
-    'control_period': 'sample period T of the target [s]',
     'target_host': 'address of the I/O target',
     'target_port': 'UDP port the target receives commands on',
     'local_port': 'UDP port the bridge receives samples on',
@@ -111,13 +114,8 @@ class BridgeNode(LifecycleNode):
 
     def __init__(self) -> None:
         super().__init__('hardware_bridge')
+        self.mode, self.period = declare_common(self)
         values = declare_tree(self, DEFAULTS, DESCRIPTIONS, read_only=list(DEFAULTS))
-        self.mode = str(values['mode'])
-        if self.mode not in ('realtime', 'lockstep'):
-            raise ParameterError(f'mode = {self.mode!r}: must be realtime or lockstep')
-        self.period = float(values['control_period'])
-        if not 0.0 < self.period <= 0.1:
-            raise ParameterError(f'control_period = {self.period}: must lie in (0, 0.1] s')
         for name in ('target_port', 'local_port'):
             if not 1 <= int(values[name]) <= 65535:
                 raise ParameterError(f'{name} = {values[name]}: must lie in [1, 65535]')
@@ -131,7 +129,7 @@ class BridgeNode(LifecycleNode):
         self.limits = SafetyLimits(**{k.split('.', 1)[1]: float(v) for k, v in values.items()
                                       if k.startswith('safety.')}).validate()
         self.required = parse_required(values['required_subscribers'])
-        self.guard = ValveGuard(self.limits)
+        self.guard = ValveGuard(self.limits, OnReject.FORGET)
         self.filter = SequenceFilter(late_after=late_after)
         self.lock = threading.Lock()
         self.session = int.from_bytes(os.urandom(4), 'little')
@@ -146,7 +144,8 @@ class BridgeNode(LifecycleNode):
         self.last_angle = 0.0
         self.last_supply = 0.0
         self.link_delay = 0.0
-        self.ready = self.mode == 'realtime'
+        self.ready = self.mode is Mode.REALTIME
+        self.gate = StartGate()
         self.pending: Sample | None = None  # lock-step: sample waiting for the graph
         self.published_seq: int | None = None
         self.answers: dict[int, bytes] = {}  # lock-step: command datagram per sample seq
@@ -161,7 +160,7 @@ class BridgeNode(LifecycleNode):
         self.create_timer(DEADMAN_CHECK, self.on_deadman_check, clock=steady)
         self.create_timer(0.1, self.on_status, clock=steady)
         self.create_timer(1.0, self.on_summary, clock=steady)
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             self.create_timer(0.05, self.on_start_check, clock=steady)
         self.get_logger().info(
             f'{self.mode} bridge, target {self.target[0]}:{self.target[1]}, samples on '
@@ -191,7 +190,7 @@ class BridgeNode(LifecycleNode):
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
                                                   topics.DATA_QOS)
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             self.clock_pub = self.create_publisher(ClockMsg, '/clock', topics.DATA_QOS)
         self.command_sub = self.create_subscription(
             ValveCommand, topics.VALVE_COMMAND, self.on_command,
@@ -258,7 +257,7 @@ class BridgeNode(LifecycleNode):
         sock = self.sock
         if sock is None:
             return
-        flags = FLAG_LOCKSTEP if self.mode == 'lockstep' else 0
+        flags = FLAG_LOCKSTEP if self.mode is Mode.LOCKSTEP else 0
         data = encode_command(self.session, self.seq, int(time.monotonic() * 1e6), voltage,
                               echo, flags)
         self.seq += 1
@@ -268,7 +267,7 @@ class BridgeNode(LifecycleNode):
             return
         self.commands_sent += 1
         self.sent_voltage = voltage
-        if self.mode == 'lockstep' and echo != NO_ECHO:
+        if self.mode is Mode.LOCKSTEP and echo != NO_ECHO:
             self.answers[echo] = data
             self.answers.pop(echo - 100, None)
 
@@ -294,7 +293,7 @@ class BridgeNode(LifecycleNode):
             self.malformed += 1
             return
         h = msg.header
-        if (self.mode == 'lockstep' and h.flags & FLAG_RETRANSMIT
+        if (self.mode is Mode.LOCKSTEP and h.flags & FLAG_RETRANSMIT
                 and h.seq == self.published_seq and h.session == self.filter.session):
             answer = self.answers.get(h.seq)  # our command was lost: send it again
             if answer is not None and self.sock is not None:
@@ -324,7 +323,7 @@ class BridgeNode(LifecycleNode):
                     ' valve at 0 V until ~/clear_fault')
             self.get_logger().error(text)
             self.diagnostics.publish(diagnostics.ERROR, text, self.counters())
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             self.pending = msg
             if not self.ready:
                 return  # on_start_check publishes it once the graph is there
@@ -339,7 +338,7 @@ class BridgeNode(LifecycleNode):
         """Encoder and pressure messages of one sample (and /clock in lock-step)."""
         if self.encoder_pub is None:
             return
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             stamp = to_time(msg.header.time_us * 1000)
             self.clock_pub.publish(ClockMsg(clock=stamp))
             self.published_seq = msg.header.seq
@@ -365,7 +364,7 @@ class BridgeNode(LifecycleNode):
             self.diagnostics.publish(diagnostics.WARN, f'rejected command {msg.voltage!r} V',
                                      self.counters())
         echo = NO_ECHO
-        if self.mode == 'lockstep':
+        if self.mode is Mode.LOCKSTEP:
             echo = self.sample_seq_for(msg)
             if echo is None:
                 return  # not the command of the sample being answered
@@ -383,10 +382,11 @@ class BridgeNode(LifecycleNode):
         return self.published_seq
 
     def on_start_check(self) -> None:
-        """Lock-step: publish the held sample once the required subscribers are there."""
+        """Lock-step: publish the held sample once the required subscribers stay there 0.5 s."""
         if self.ready:
             return
-        if any(self.count_subscribers(t) < n for t, n in self.required.items()):
+        present = all(self.count_subscribers(t) >= n for t, n in self.required.items())
+        if not self.gate.update(present, time.monotonic()):
             return
         self.ready = True
         self.get_logger().info('graph ready, following the lock-step target')
@@ -396,7 +396,7 @@ class BridgeNode(LifecycleNode):
 
     def on_deadman_check(self) -> None:
         """Every 2 ms: 0 V to the target while no valid command is fresh (real time)."""
-        if self.mode != 'realtime' or self.sock is None:
+        if self.mode is not Mode.REALTIME or self.sock is None:
             return
         now = time.monotonic()
         with self.lock:

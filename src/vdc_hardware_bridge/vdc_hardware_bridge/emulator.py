@@ -4,7 +4,12 @@ It stands in for the rig's real-time I/O board (thesis 4.1: dSPACE, 1 ms). Each 
 reads the valve command datagrams, applies the newest valid one through a 16-bit DAC over
 +-10 V (0 V when none is ``command_timeout`` old: the board's own dead-man), integrates the
 plant model (``hydraulic_plant_sim``) and sends a SAMPLE with what a board reads: the
-encoder count and the three transmitters as 16-bit ADC codes (``Calibration``).
+encoder count and the three transmitters as 16-bit ADC codes (``Calibration``). The
+validity check and the dead-man are ``vdc_common.valve_guard.ValveGuard``'s (rule
+``OnReject.KEEP``: a board drops a bad datagram and keeps the last valid command).
+
+The plant's physical parameters and initial angle come from ``config/plant.yaml`` (or
+``--plant-config``), read through ``vdc_experiments.config`` as the offline tools read them.
 
 Modes:
 
@@ -23,7 +28,6 @@ Run: ``ros2 run vdc_hardware_bridge rig_emulator --bridge 127.0.0.1:47001 --port
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import random
 import signal
@@ -35,9 +39,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
+from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
+from vdc_experiments import config
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import (
     FLAG_LOCKSTEP,
@@ -62,12 +66,8 @@ def dac(voltage: float) -> float:
 
 
 def plant_params(path: Path | None) -> tuple[PlantParams, float]:
-    """Plant parameters and initial angle from a plant.yaml (defaults without one)."""
-    if path is None:
-        return PlantParams(), 0.20943951
-    tree = yaml.safe_load(path.read_text())['hydraulic_plant_sim']['ros__parameters']
-    sim = tree.pop('sim', {})
-    return PlantParams.from_mapping(tree), float(sim.get('initial_angle', 0.20943951))
+    """Plant parameters and initial angle from a plant.yaml (``config/plant.yaml`` without)."""
+    return config.plant_params(path), config.plant_initial_angle(path)
 
 
 @dataclass
@@ -78,8 +78,7 @@ class EmulatorStats:
     samples_dropped: int = 0
     commands_applied: int = 0
     commands_dropped: int = 0
-    commands_rejected: int = 0
-    deadman_events: int = 0
+    commands_malformed: int = 0
     filter: SequenceFilter = field(default_factory=SequenceFilter)
 
 
@@ -97,13 +96,14 @@ class Emulator:
         self.period = period
         self.loss = loss
         self.rng = random.Random(seed)
-        self.timeout = command_timeout
+        self.guard = ValveGuard(SafetyLimits(command_timeout=command_timeout,
+                                             voltage_limit=VOLTAGE_LIMIT), OnReject.KEEP)
+        self.guard.enabled = True
         self.session = int.from_bytes(os.urandom(4), 'little')
         self.seq = 0
         self.voltage = 0.0
-        self.command_time: float | None = None
         self.echo = NO_ECHO
-        self.deadman = True
+        self.deadman = True  # the TARGET_DEADMAN bit of the samples
         self.stats = EmulatorStats()
         self.running = True
 
@@ -139,29 +139,30 @@ class Emulator:
         try:
             msg = decode(data)
         except ProtocolError:
-            self.stats.commands_rejected += 1
+            self.stats.commands_malformed += 1
             return None
         if not isinstance(msg, Command) or not self.stats.filter.admit(msg.header, now):
             return None
-        if not (math.isfinite(msg.voltage) and abs(msg.voltage) <= VOLTAGE_LIMIT):
-            self.stats.commands_rejected += 1
-            return None
+        if not self.guard.on_command(msg.voltage, now):
+            return None  # counted by the guard; the last valid command stays in force
         return msg
 
-    def apply(self, msg: Command, now: float) -> None:
-        """Hold a valid command from ``now`` [s]."""
+    @property
+    def commands_rejected(self) -> int:
+        """Commands rejected: malformed datagrams and invalid voltages."""
+        return self.stats.commands_malformed + self.guard.rejected
+
+    def apply(self, msg: Command) -> None:
+        """Apply a valid command (the guard has timed it since ``receive``) through the DAC."""
         self.voltage = dac(msg.voltage)
-        self.command_time = now
         self.echo = msg.echo
         self.stats.commands_applied += 1
 
     def applied(self, now: float) -> float:
         """The DAC output at ``now``: the held command, or 0 V after the dead-man timeout."""
-        fresh = self.command_time is not None and now - self.command_time <= self.timeout
-        if not fresh and not self.deadman:
-            self.stats.deadman_events += 1
-        self.deadman = not fresh
-        return self.voltage if fresh else 0.0
+        voltage = self.guard.output(now)
+        self.deadman = self.guard.deadman
+        return dac(voltage)
 
     # ---------------------------------------------------------------- loops
     def run_realtime(self, duration: float) -> None:
@@ -175,7 +176,7 @@ class Emulator:
                 msg = self.receive(now, 0.0)
                 if msg is None:
                     break
-                self.apply(msg, now)
+                self.apply(msg)
             applied = self.applied(now)
             dt = min(max(now - last, 0.1 * self.period), 10.0 * self.period)
             last = now
@@ -201,7 +202,7 @@ class Emulator:
                 msg = self.receive(time.monotonic(), max(0.0, sent + retransmit
                                                          - time.monotonic()))
                 if msg is not None and msg.echo == self.seq:
-                    self.apply(msg, time.monotonic())
+                    self.apply(msg)
                     break
                 if time.monotonic() - sent >= retransmit:
                     self.send_sample(time_us, self.voltage, FLAG_LOCKSTEP | FLAG_RETRANSMIT)
@@ -236,11 +237,15 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='probability of dropping each datagram, both ways [-]')
     parser.add_argument('--seed', type=int, default=0, help='seed of the loss injection')
     parser.add_argument('--plant-config', type=Path, default=None,
-                        help='plant.yaml with the physical parameters (defaults without)')
+                        help='plant.yaml with the physical parameters and sim.initial_angle '
+                        '(default: config/plant.yaml)')
     args = parser.parse_args(argv)
     if not 0.0 <= args.loss < 1.0:
         parser.error(f'--loss {args.loss}: must lie in [0, 1)')
-    params, theta0 = plant_params(args.plant_config)
+    try:
+        params, theta0 = plant_params(args.plant_config)
+    except ValueError as exc:  # ConfigError, PlantError: name the file and the value
+        parser.error(str(exc))
     plant = HydraulicPlant(params, theta0=theta0)
     emulator = Emulator(args.bridge, args.port, plant, Calibration(), loss=args.loss,
                         seed=args.seed)
@@ -256,8 +261,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     s = emulator.stats
     print(f'[rig_emulator] done: {emulator.seq} periods, samples sent {s.samples_sent} '
           f'dropped {s.samples_dropped}, commands applied {s.commands_applied} dropped '
-          f'{s.commands_dropped} rejected {s.commands_rejected}, dead-man events '
-          f'{s.deadman_events}', flush=True)
+          f'{s.commands_dropped} rejected {emulator.commands_rejected}, dead-man events '
+          f'{emulator.guard.deadman_events}', flush=True)
     return 0
 
 

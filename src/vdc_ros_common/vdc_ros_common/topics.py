@@ -2,6 +2,8 @@
 
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from vdc_common.modes import Mode
+
 ENCODER = 'encoder'
 PRESSURES = 'pressures'
 VALVE_COMMAND = 'valve_command'
@@ -18,6 +20,6 @@ LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.RELIABLE)
 
 
-def subscription_qos(mode: str) -> QoSProfile:
+def subscription_qos(mode: Mode) -> QoSProfile:
     """DATA_QOS in lock-step (nothing may be dropped), LATEST_QOS in real time."""
-    return DATA_QOS if mode == 'lockstep' else LATEST_QOS
+    return DATA_QOS if mode == Mode.LOCKSTEP else LATEST_QOS

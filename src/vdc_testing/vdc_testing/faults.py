@@ -18,9 +18,14 @@ back on the monotonic clock. The groups:
 * ``parameters``: bad YAML values (negative gain, Gamma outside (0, 2), bounds without the
   initial estimate, wrong type).
 
+Every threshold a row is judged by (stale timeout, check period, soft limits, initial
+angle, dead-man timeout, reference limits, control period) is read from the parameter files
+the nodes are started with (``config/*.yaml`` through ``vdc_experiments.config``:
+``Thresholds``), so the harness checks what it injects into.
+
 Run ``python -m vdc_testing.faults`` (``make faults``): it prints the table and rewrites the
-README's fault table between its markers. ``src/vdc_bringup/test/test_faults.py`` runs the
-same groups and asserts every row.
+fault table of ``docs/faults.md`` between its markers (``--doc``).
+``src/vdc_testing/test/test_faults.py`` runs the same groups and asserts every row.
 """
 
 from __future__ import annotations
@@ -41,13 +46,82 @@ from pathlib import Path
 from typing import Any
 
 from vdc_bags import bagio, recover
+from vdc_bags.recorder_node import DEFAULTS as RECORDER_DEFAULTS
 from vdc_bringup import graph
+from vdc_experiments import config
+from vdc_ros_common.timeutil import period_ns as to_period_ns
 from vdc_testing.probe_node import Probe, Stream, status_values
 
-STALE_TIMEOUT = 0.02  # [s] controller supervisor.stale_timeout and plant sim.command_timeout
-CHECK_PERIOD = 0.002  # [s] controller supervisor.check_period
 SLACK = 0.015  # [s] allowed scheduling delay of a Python node on a loaded 2-core machine
 BEGIN, END = '<!-- faults:begin -->', '<!-- faults:end -->'
+#: Where ``make faults`` writes the table (between BEGIN and END).
+FAULTS_DOC = Path('docs') / 'faults.md'
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    """The numbers the rows are judged by, from the parameter files the nodes get.
+
+    Attributes:
+        control_period: T [s] (common.yaml ``control_period``).
+        stale_timeout: controller.yaml ``supervisor.stale_timeout`` [s].
+        check_period: controller.yaml ``supervisor.check_period`` [s].
+        angle_min, angle_max: controller.yaml ``supervisor.angle_min/max`` [rad].
+        pressure_max: controller.yaml ``supervisor.pressure_max`` [Pa].
+        initial_angle: plant.yaml ``sim.initial_angle`` [rad] (the probe's rig rests there).
+        supply_pressure: plant.yaml ``supply_pressure`` [Pa].
+        command_timeout: plant.yaml ``sim.command_timeout`` [s] (the plant's dead-man).
+        reference_angle_min, reference_angle_max: trajectory.yaml ``limits.angle_min/max``.
+        velocity_max: trajectory.yaml ``limits.velocity_max`` [rad/s].
+        acceleration_max: trajectory.yaml ``limits.acceleration_max`` [rad/s^2].
+        flush_period: the recorder's ``flush_period`` [s] (its default: no file sets it).
+    """
+
+    control_period: float
+    stale_timeout: float
+    check_period: float
+    angle_min: float
+    angle_max: float
+    pressure_max: float
+    initial_angle: float
+    supply_pressure: float
+    command_timeout: float
+    reference_angle_min: float
+    reference_angle_max: float
+    velocity_max: float
+    acceleration_max: float
+    flush_period: float
+
+    @classmethod
+    def from_config(cls) -> Thresholds:
+        """Read every threshold from ``config/`` (``vdc_experiments.config.CONFIG_DIR``)."""
+        controller = config.controller_parameters()
+        plant = config.plant_settings()
+        trajectory = config.trajectory_parameters()
+        return cls(
+            control_period=float(config.common_parameters()['control_period']),
+            stale_timeout=float(controller['supervisor.stale_timeout']),
+            check_period=float(controller['supervisor.check_period']),
+            angle_min=float(controller['supervisor.angle_min']),
+            angle_max=float(controller['supervisor.angle_max']),
+            pressure_max=float(controller['supervisor.pressure_max']),
+            initial_angle=float(plant['initial_angle']),
+            supply_pressure=config.plant_params().supply_pressure,
+            command_timeout=float(plant['command_timeout']),
+            reference_angle_min=float(trajectory['limits.angle_min']),
+            reference_angle_max=float(trajectory['limits.angle_max']),
+            velocity_max=float(trajectory['limits.velocity_max']),
+            acceleration_max=float(trajectory['limits.acceleration_max']),
+            flush_period=float(RECORDER_DEFAULTS['flush_period']))
+
+    def reference_inside(self, angle: float, velocity: float, acceleration: float) -> bool:
+        """A reference sample within trajectory.yaml's ``limits.*``."""
+        return (self.reference_angle_min <= angle <= self.reference_angle_max
+                and abs(velocity) <= self.velocity_max
+                and abs(acceleration) <= self.acceleration_max)
+
+
+LIMITS = Thresholds.from_config()
 
 
 @dataclass
@@ -102,7 +176,14 @@ def fatal_line(output: str) -> str:
 
 
 # ------------------------------------------------------------------------ controller
-SENSOR = {'angle': 0.20943951, 'p_s': 100e5, 'p_a': 45e5, 'p_b': 35e5}
+#: The probe's rig at rest: the plant's initial angle and supply pressure, chambers between.
+SENSOR = {'angle': LIMITS.initial_angle, 'p_s': LIMITS.supply_pressure, 'p_a': 45e5,
+          'p_b': 35e5}
+#: Injected beyond the controller's soft limits (supervisor.angle_max, pressure_max).
+BAD_ANGLE, BAD_SUPPLY = 1.5, 300e5
+if not (BAD_ANGLE > LIMITS.angle_max and BAD_SUPPLY > LIMITS.pressure_max):
+    raise ValueError(f'faults: {BAD_ANGLE} rad / {BAD_SUPPLY} Pa are not beyond the soft '
+                     f'limits of controller.yaml ({LIMITS.angle_max}, {LIMITS.pressure_max})')
 
 
 #: Period of the probe's sensor stream to a real-time controller [s]: 250 Hz leaves the
@@ -185,13 +266,13 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
         zero = hit is not None and all(
             m.voltage == 0.0 for t, m in probe.rx['valve_command'].since(hit[0]))
         time.sleep(0.3)
+        stale, check = LIMITS.stale_timeout, LIMITS.check_period
         rows.append(FaultResult(
             'encoder stream stops', 'controller',
             'STALE_ENCODER, 0 V held, /diagnostics ERROR', reaction,
             'no data lost; the law is held until fresh data',
-            reaction is not None and zero
-            and STALE_TIMEOUT <= reaction <= STALE_TIMEOUT + CHECK_PERIOD + SLACK,
-            f'last encoder -> 0 V status {ms(reaction)} (timeout {ms(STALE_TIMEOUT)})'))
+            reaction is not None and zero and stale <= reaction <= stale + check + SLACK,
+            f'last encoder -> 0 V status {ms(reaction)} (timeout {ms(stale)})'))
         t_on = time.monotonic()
         rig.encoder_on = True
         hit = status.first(t_on, lambda m: not m.law_held)
@@ -218,8 +299,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
         rows.append(FaultResult(
             'pressure stream stops', 'controller', 'STALE_PRESSURES, 0 V held', reaction,
             'no data lost; the law is held until fresh data',
-            reaction is not None
-            and STALE_TIMEOUT <= reaction <= STALE_TIMEOUT + CHECK_PERIOD + SLACK,
+            reaction is not None and stale <= reaction <= stale + check + SLACK,
             f'last pressures -> 0 V status {ms(reaction)}'))
         time.sleep(0.5)
 
@@ -235,7 +315,8 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
         reaction = None if hit is None else hit[0] - t0
         rows.append(FaultResult(
             'NaN burst on encoder (real time, 50 samples)', 'controller',
-            'each NaN sample seen: rejected, counted, 0 V; stale after 20 ms', reaction,
+            f'each NaN sample seen: rejected, counted, 0 V; stale after {stale * 1e3:g} ms',
+            reaction,
             f'{sum(m.law_held for m in after)} periods at 0 V',
             hit is not None and 0 < rejected <= 50 and finite,
             f'{rejected} of 50 seen and rejected (real-time queue depth 1), '
@@ -244,10 +325,11 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
 
         # 7, 8: out-of-range angle and pressure.
         for label, setup, bit, restore in (
-                ('angle beyond soft limit (1.5 rad)', lambda: setattr(rig, 'angle', 1.5), 8,
+                (f'angle beyond soft limit ({BAD_ANGLE:g} rad)',
+                 lambda: setattr(rig, 'angle', BAD_ANGLE), 8,
                  lambda: setattr(rig, 'angle', SENSOR['angle'])),
-                ('supply pressure over range (300 bar)',
-                 lambda: setattr(rig, 'supply', 300e5), 16,
+                (f'supply pressure over range ({BAD_SUPPLY / 1e5:g} bar)',
+                 lambda: setattr(rig, 'supply', BAD_SUPPLY), 16,
                  lambda: setattr(rig, 'supply', SENSOR['p_s']))):
             t0 = time.monotonic()
             setup()
@@ -292,7 +374,7 @@ def controller_lockstep_faults(tmp: Path) -> list[FaultResult]:
     rows: list[FaultResult] = []
     probe = Probe(watch=('valve_command', 'controller_status'), clock=True)
     g = graph.Graph()
-    period_ns = 1_000_000
+    period_ns = to_period_ns(LIMITS.control_period)
     try:
         g.start('controller', graph.node_command('controller', {'law': 'pid'},
                                                  use_sim_time=True), tmp / 'logs_lockstep')
@@ -361,7 +443,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
             probe.publish('valve_command', voltage=state['voltage'])
             state['last'] = time.monotonic()
     try:
-        g.start('plant', graph.node_command('plant', {'sim.mode': 'realtime',
+        g.start('plant', graph.node_command('plant', {'mode': 'realtime',
                                                       'sim.duration': 0.0}), tmp / 'logs_plant')
         probe.wait_for_subscribers('valve_command')
         if probe.rx['encoder'].first(time.monotonic(), lambda m: True, 20.0) is None:
@@ -397,7 +479,8 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
         reaction = None if hit is None else hit[0] - t_last
         rows.append(FaultResult(
             'valve commands stop', 'plant_sim', 'dead-man: 0 V applied, /diagnostics WARN',
-            age, 'none', age is not None and STALE_TIMEOUT <= age <= STALE_TIMEOUT + SLACK,
+            age, 'none', age is not None
+            and LIMITS.command_timeout <= age <= LIMITS.command_timeout + SLACK,
             f'command age when 0 V applied {ms(age)} (plant clock); report received '
             f'{ms(reaction)} after the last command'))
         stream.stop()
@@ -426,7 +509,7 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
             'controller process SIGKILLed mid-run', 'plant_sim',
             'dead-man: 0 V applied within the timeout', age,
             'control; the arm holds at 0 V (closed centre)',
-            age is not None and age <= STALE_TIMEOUT + SLACK,
+            age is not None and age <= LIMITS.command_timeout + SLACK,
             f'last valid command age when 0 V applied {ms(age)}; kill -> report '
             f'{ms(None if hit is None else hit[0] - t_kill)}')]
     finally:
@@ -459,7 +542,8 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
         reaction = time.monotonic() - t0
         time.sleep(0.3)
         refs = [m for _, m in probe.rx['reference'].since(t0)]
-        inside = all(-0.5236 <= m.angle <= 1.0472 and m.limited == 0 for m in refs)
+        inside = all(LIMITS.reference_angle_min <= m.angle <= LIMITS.reference_angle_max
+                     and m.limited == 0 for m in refs)
         rows.append(FaultResult(
             'run time: sine.amplitude := 1 rad', 'trajectory_gen',
             'refused with the peak and the limit; reference unchanged', reaction, 'none',
@@ -486,8 +570,7 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
         g.stop()
         probe.close()
     clipped = [m for m in refs if m.limited]
-    inside = all(abs(m.velocity) <= 1.0 and abs(m.acceleration) <= 10.0
-                 and -0.5236 <= m.angle <= 1.0472 for m in refs)
+    inside = all(LIMITS.reference_inside(m.angle, m.velocity, m.acceleration) for m in refs)
     t_first = None if hit is None else hit[0] - start[0]
     rows.append(FaultResult(
         'chirp outgrows limits.velocity_max past the scanned horizon', 'trajectory_gen',
@@ -592,10 +675,10 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
         f'SIGKILL to the recorder {delay:.1f} s into a run (random)', 'recorder',
         'python -m vdc_bags.recover rebuilt metadata.yaml and the MCAP summary', elapsed,
         f'last {lost_s:.3f} s of simulated time ({int(round(lost_s * 1e3))} ticks) unflushed',
-        readable and recovered > 0 and lost_s <= 0.5 + 0.1,
+        readable and recovered > 0 and lost_s <= LIMITS.flush_period + 0.1,
         f'recovered {result.total} msgs, {recovered} on /encoder up to t = '
         f'{last_stamp / 1e9:.3f} s; published before the kill up to t = {published / 1e9:.3f} '
-        's (flush_period 0.5 s wall, simulated time runs at ~0.3x)'))
+        f's (flush_period {LIMITS.flush_period:g} s wall, simulated time runs at ~0.3x)'))
     # A bag that cannot be created.
     blocker = tmp / 'not_a_dir'
     blocker.write_text('x')
@@ -719,7 +802,7 @@ def format_details(rows: Sequence[FaultResult]) -> str:
     return '\n'.join(f'{i}. {r.detail}' for i, r in enumerate(rows, 1))
 
 
-def update_readme(path: Path, table: str) -> None:
+def update_doc(path: Path, table: str) -> None:
     """Replace the text between the fault-table markers of ``path``."""
     text = path.read_text()
     if BEGIN not in text or END not in text:
@@ -747,11 +830,12 @@ def run(groups: Sequence[str], tmp: Path, progress: Callable[[str], None] | None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m vdc_testing.faults [--only GROUP ...] [--readme README.md]``."""
+    """``python -m vdc_testing.faults [--only GROUP ...] [--doc docs/faults.md]``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--only', nargs='*', choices=list(GROUPS), default=list(GROUPS))
-    parser.add_argument('--readme', type=Path, default=None,
-                        help='rewrite the fault table between the markers of this file')
+    parser.add_argument('--doc', type=Path, default=None,
+                        help='rewrite the fault table between the markers of this file '
+                        f'({FAULTS_DOC} in make faults)')
     parser.add_argument('--out', type=Path, default=None, help='also write the table here')
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix='faults_') as tmp:
@@ -763,8 +847,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(table + '\n\nMeasured:\n' + details)
     block = (f'{table}\n\nMeasured ({time.strftime("%Y-%m-%d")}, `make faults`):\n\n'
              f'{details}')
-    if args.readme is not None:
-        update_readme(args.readme, block)
+    if args.doc is not None:
+        update_doc(args.doc, block)
     if args.out is not None:
         args.out.write_text(block + '\n')
     return 0 if all(r.passed for r in rows) else 1

@@ -1,0 +1,46 @@
+"""HydraulicPlant: the period fixed at construction, step = advance(T), the true state."""
+
+import numpy as np
+import pytest
+
+from hydraulic_plant_sim import HydraulicPlant, PlantError, model
+from vdc_common.units import DEG
+
+
+def test_true_state_names_the_state_vector(params):
+    plant = HydraulicPlant(params, theta0=12.0 * DEG)
+    for _ in range(50):
+        plant.step(0.4)
+    state = plant.true_state()
+    assert tuple(state) == HydraulicPlant.STATE_NAMES
+    assert len(state) == model.N_STATE
+    np.testing.assert_array_equal(np.array(list(state.values())), plant.x)
+    assert state['theta'] == plant.x[model.S_TH] == plant.theta
+    assert state['omega'] == plant.x[model.S_W] == plant.omega
+    assert state['p_a'] == plant.x[model.S_PA] and state['p_b'] == plant.x[model.S_PB]
+    state['theta'] = 0.0  # a copy: changing it leaves the plant alone
+    assert plant.theta != 0.0
+
+
+def test_step_is_advance_by_the_period(params):
+    a = HydraulicPlant(params, theta0=12.0 * DEG, period=2e-3)
+    b = HydraulicPlant(params, theta0=12.0 * DEG, period=1e-3)
+    for _ in range(30):
+        a.step(0.7)
+        b.advance(0.7, 2e-3)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.t == pytest.approx(30 * 2e-3)
+
+
+@pytest.mark.parametrize('period', [0.0, -1e-3, float('nan'), float('inf')])
+def test_bad_period_is_refused(params, period):
+    with pytest.raises(PlantError, match='period'):
+        HydraulicPlant(params, period=period)
+
+
+def test_bad_command_or_interval_is_refused(params):
+    plant = HydraulicPlant(params)
+    with pytest.raises(PlantError, match='not finite'):
+        plant.step(float('nan'))
+    with pytest.raises(PlantError, match='time step'):
+        plant.advance(0.0, 0.0)

@@ -1,0 +1,77 @@
+"""The comparison report shared by the offline experiment, the bag analysis and the demo.
+
+``summarize(log)`` is one run's summary entry (the keys of ``summary.json``), whatever
+produced the log: ``closed_loop.run`` or ``vdc_bags.bagio.read_run``. ``format_table``
+is the comparison table of several entries, ``thesis_comparison`` sets the simulated
+steady errors against the rig's (thesis 4.4).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from vdc_common.runlog import RunLog
+from vdc_experiments.metrics import tracking_metrics
+
+# The thesis max|e| measured on the rig (4.4), for the comparison.
+THESIS_MAX_ERROR_DEG = {'pid': 5.3319, 'vdc': 1.7732, 'vdc_bsi': 0.2761}
+# The keys every summary entry has (``summarize`` adds ``max_velocity_deg_s`` after them).
+SUMMARY_KEYS = ('max_abs_error_deg', 'steady_max_abs_error_deg', 'rms_error_deg', 'mu_s',
+                'mu_thesis_s', 'valve_saturation_fraction', 'theta_b_final')
+
+Summary = Mapping[str, Mapping[str, Any]]
+
+
+def summarize(log: RunLog, steady_window: float = 20.0) -> dict[str, Any]:
+    """Summary entry of one run: ``SUMMARY_KEYS``, then ``max_velocity_deg_s``.
+
+    ``theta_b_final`` is the last backlash-inverse estimate, or None for a law without one.
+    """
+    metrics = tracking_metrics(log.t, log.theta_d, log.theta, log.saturated,
+                               steady_window=steady_window)
+    theta_b = None
+    if not math.isnan(float(log.theta_b1[-1])):
+        theta_b = [float(log[f'theta_b{i}'][-1]) for i in (1, 2, 3)]
+    entry: dict[str, Any] = {key: metrics[key] for key in SUMMARY_KEYS[:-1]}
+    entry['theta_b_final'] = theta_b
+    entry['max_velocity_deg_s'] = metrics['max_velocity_deg_s']
+    return entry
+
+
+def format_table(summary: Summary) -> str:
+    """Markdown table of the comparison, one row per run."""
+    header = ('| run | max\\|e\\| [deg] | max\\|e\\| last 20 s [deg] | RMS last 20 s [deg] '
+              '| mu, measured max velocity [s] | mu, thesis /57.2958 [s] | valve saturated '
+              '| theta_b final |')
+    rule = '|' + '---|' * 8
+    rows = [header, rule]
+    for name, s in summary.items():
+        tb = s['theta_b_final']
+        tb_text = '-' if tb is None else '(' + ', '.join(f'{v:.4g}' for v in tb) + ')'
+        rows.append(
+            f"| {name} | {s['max_abs_error_deg']:.3f} | {s['steady_max_abs_error_deg']:.3f} "
+            f"| {s['rms_error_deg']:.3f} | {s['mu_s']:.4f} | {s['mu_thesis_s']:.4f} "
+            f"| {100.0 * s['valve_saturation_fraction']:.2f} % | {tb_text} |")
+    return '\n'.join(rows)
+
+
+def thesis_comparison(summary: Summary) -> str:
+    """Markdown table: simulated steady max|e| against the rig's, and their ratios."""
+    rows = ['| controller | rig max\\|e\\| [deg] (thesis 4.4) | simulated steady max\\|e\\| '
+            '[deg] |', '|---|---|---|']
+    for name, rig_error in THESIS_MAX_ERROR_DEG.items():
+        if name in summary:
+            simulated = summary[name]['steady_max_abs_error_deg']
+            rows.append(f'| {name} | {rig_error:.3f} | {simulated:.3f} |')
+    sim = {k: summary[k]['steady_max_abs_error_deg'] for k in THESIS_MAX_ERROR_DEG
+           if k in summary}
+    if len(sim) == 3:
+        rig = THESIS_MAX_ERROR_DEG
+        rows.append('')
+        rows.append(f"Ratios PID/VDC: rig {rig['pid'] / rig['vdc']:.2f}, simulated "
+                    f"{sim['pid'] / sim['vdc']:.2f}. VDC/VDC+BSI: rig "
+                    f"{rig['vdc'] / rig['vdc_bsi']:.2f}, simulated "
+                    f"{sim['vdc'] / sim['vdc_bsi']:.2f}.")
+    return '\n'.join(rows)
