@@ -20,7 +20,7 @@ Evidence first:
   recording with one line naming the error and the recover command, closes what it can
   and exits with code 1; the rest of the graph runs on.
 
-Run: ``ros2 run vdc_bringup recorder --ros-args -p output:=bags/run1``
+Run: ``ros2 run vdc_bags recorder --ros-args -p output:=bags/run1``
 """
 
 from __future__ import annotations
@@ -260,7 +260,7 @@ class RecorderNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run vdc_bringup recorder``."""
+    """Entry point of ``ros2 run vdc_bags recorder``."""
     return run_node(RecorderNode, args)
 
 

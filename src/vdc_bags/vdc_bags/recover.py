@@ -7,7 +7,7 @@ rosbag2 bag (rosbags' writer: MCAP with summary, metadata.yaml), moves the damag
 aside as ``<name>.mcap.damaged`` and puts the rebuilt files in its place, like
 ``ros2 bag reindex`` does for a bag whose data is intact.
 
-Run: ``python -m vdc_bags.recover BAG`` (or ``ros2 run vdc_bringup bag_recover BAG``).
+Run: ``python -m vdc_bags.recover BAG`` (or ``ros2 run vdc_bags bag_recover BAG``).
 Exit code 0 when the bag was rebuilt or was already complete, 1 when nothing was readable.
 """
 

@@ -15,7 +15,7 @@ received k messages on ``pace_topic`` (the controller's ``valve_command``). A lo
 controller then sees exactly the recorded samples, one tick at a time, and no queue can
 overflow; its commands can be compared with the recorded ones.
 
-Run: ``ros2 run vdc_bringup replay --ros-args -p bag:=bags/run1/vdc_bsi -p rate:=2.0``
+Run: ``ros2 run vdc_bags replay --ros-args -p bag:=bags/run1/vdc_bsi -p rate:=2.0``
 """
 
 from __future__ import annotations
@@ -177,7 +177,7 @@ class ReplayNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point of ``ros2 run vdc_bringup replay``."""
+    """Entry point of ``ros2 run vdc_bags replay``."""
     return run_node(ReplayNode, args)
 
 

@@ -9,11 +9,13 @@ Arguments: law (a name of ``vdc_controller.registry``), mode (lockstep | realtim
 (sim: the simulator node; emulator: the hardware bridge and the target emulator; hardware:
 the bridge alone, in front of the rig's I/O board), namespace.
 
-Every node gets ``config/common.yaml`` (the graph-wide ``mode`` and ``control_period``,
-``/**``) first, then its own file, then the launch's values, which launch_ros writes under
-the node's own name, so they come after ``/**`` and win (``vdc_bringup.graph`` explains the
-order rcl applies; on the command line, with ``-p``, common.yaml goes after the node's
-file); the ``mode`` argument overrides the common value for every node. The
+Parameter order, for every node: its own file, then ``config/common.yaml`` (the graph-wide
+``mode`` and ``control_period``, under ``/**``), then the launch's values. launch_ros
+writes those values to a file under ``/**`` too, and rcl applies a node's entries in the
+order their names first appear: the node's own section first, then ``/**``, where a later
+file wins. So the launch's values beat both files (the same order as ``-p`` after the
+files on the command line; ``vdc_bringup.graph.node_command``). ``test_launch.py`` checks
+this order against rcl. The
 lock-step plant (or bridge) waits for the subscribers ``vdc_bringup.graph.
 launch_required_subscribers`` derives from ``record``, as the project's own launcher does,
 so ``record:=false`` does not wait for a recorder.
@@ -38,6 +40,7 @@ from launch_ros.actions import Node, PushRosNamespace
 from launch_ros.substitutions import FindPackagePrefix
 
 from vdc_bringup.graph import launch_required_subscribers
+from vdc_common.modes import Mode
 from vdc_controller import registry
 
 
@@ -51,13 +54,13 @@ def rig_nodes(context: LaunchContext, config: str) -> list[Node]:
     if target == 'sim':
         return [Node(package='hydraulic_plant_sim', executable='plant_sim',
                      name='hydraulic_plant_sim',
-                     parameters=[common, os.path.join(config, 'plant.yaml'),
+                     parameters=[os.path.join(config, 'plant.yaml'), common,
                                  {'mode': mode, 'sim.duration': duration,
                                   'sim.required_subscribers': required}])]
     if target in ('emulator', 'hardware'):
         return [Node(package='vdc_hardware_bridge', executable='hardware_bridge',
                      name='hardware_bridge',
-                     parameters=[common, os.path.join(config, 'bridge.yaml'),
+                     parameters=[os.path.join(config, 'bridge.yaml'), common,
                                  {'mode': mode, 'required_subscribers': required}])]
     raise ValueError(f'target:={target!r}: must be sim, emulator or hardware')
 
@@ -69,15 +72,15 @@ def generate_launch_description() -> LaunchDescription:
     law = LaunchConfiguration('law')
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
-    lockstep = PythonExpression(["'", mode, "' == 'lockstep'"])
+    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
     sim_time = {'use_sim_time': lockstep}
     target = LaunchConfiguration('target')
 
     args = [
         DeclareLaunchArgument('law', default_value='vdc_bsi',
                               description=' | '.join(registry.names())),
-        DeclareLaunchArgument('mode', default_value='lockstep',
-                              description='lockstep | realtime'),
+        DeclareLaunchArgument('mode', default_value=Mode.LOCKSTEP.value,
+                              description=' | '.join(Mode)),
         DeclareLaunchArgument('duration', default_value='120.0',
                               description='simulated seconds [s]'),
         DeclareLaunchArgument('bag', default_value='', description='bag directory'),
@@ -94,10 +97,10 @@ def generate_launch_description() -> LaunchDescription:
              parameters=[common, {'output': LaunchConfiguration('bag')}, sim_time],
              condition=IfCondition(LaunchConfiguration('record'))),
         Node(package='vdc_controller', executable='vdc_controller', name='vdc_controller',
-             parameters=[common, os.path.join(config, 'controller.yaml'),
+             parameters=[os.path.join(config, 'controller.yaml'), common,
                          {'law': law, 'mode': mode}, sim_time]),
         Node(package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
-             parameters=[common, os.path.join(config, 'trajectory.yaml'),
+             parameters=[os.path.join(config, 'trajectory.yaml'), common,
                          {'mode': mode, 'duration': duration}, sim_time]),
         OpaqueFunction(function=rig_nodes, kwargs={'config': config}),
         ExecuteProcess(

@@ -1,4 +1,4 @@
-"""The documentation holds together: short README, every doc linked, every relative link resolves."""
+"""The docs hold together: a short README, every doc linked, every relative link resolves."""
 
 import re
 from pathlib import Path

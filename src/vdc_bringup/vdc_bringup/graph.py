@@ -11,8 +11,8 @@ position where the pattern first appears, a later entry winning, and ``-p`` over
 the ``/**`` entry. With common.yaml first, every value of the node's own file would beat a
 ``-p`` override of it (``-p sim.duration:=2.0`` silently ignored); after it, ``-p`` wins
 and common.yaml's two values cannot be overridden by a node file (none states them). The
-launch file passes common.yaml first instead: launch_ros writes its dict parameters under
-the node's own name, which then comes after ``/**``.
+launch file uses the same order: launch_ros writes its dict parameters under ``/**`` too,
+after common.yaml (``test_launch.py`` checks both orders against rcl).
 
 Needs the ROS environment (``tools/rosenv``) to run nodes; ``required_subscribers`` and
 ``launch_required_subscribers`` are pure, and the launch file calls them too.

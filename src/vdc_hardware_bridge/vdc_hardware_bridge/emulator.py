@@ -9,7 +9,8 @@ validity check and the dead-man are ``vdc_common.valve_guard.ValveGuard``'s (rul
 ``OnReject.KEEP``: a board drops a bad datagram and keeps the last valid command).
 
 The plant's physical parameters and initial angle come from ``config/plant.yaml`` (or
-``--plant-config``), read through ``vdc_experiments.config`` as the offline tools read them.
+``--plant-config``) and the period T from ``config/common.yaml`` (``control_period``), read
+through ``vdc_experiments.config`` as the offline tools read them.
 
 Modes:
 
@@ -40,6 +41,7 @@ from pathlib import Path
 from typing import Any
 
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
+from vdc_common.modes import Mode
 from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_experiments import config
 from vdc_hardware_bridge.calibration import Calibration
@@ -230,7 +232,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--bridge', type=parse_address, default=('127.0.0.1', 47001),
                         help='where samples go: the bridge host:port')
     parser.add_argument('--port', type=int, default=47002, help='UDP port for commands')
-    parser.add_argument('--mode', choices=('realtime', 'lockstep'), default='realtime')
+    parser.add_argument('--mode', type=Mode, choices=list(Mode), default=Mode.REALTIME)
     parser.add_argument('--duration', type=float, default=0.0,
                         help='run time (lock-step: simulated), 0 = until stopped [s]')
     parser.add_argument('--loss', type=float, default=0.0,
@@ -244,17 +246,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.error(f'--loss {args.loss}: must lie in [0, 1)')
     try:
         params, theta0 = plant_params(args.plant_config)
+        period = float(config.common_parameters()['control_period'])
     except ValueError as exc:  # ConfigError, PlantError: name the file and the value
         parser.error(str(exc))
-    plant = HydraulicPlant(params, theta0=theta0)
-    emulator = Emulator(args.bridge, args.port, plant, Calibration(), loss=args.loss,
-                        seed=args.seed)
+    plant = HydraulicPlant(params, theta0=theta0, period=period)
+    emulator = Emulator(args.bridge, args.port, plant, Calibration(), period=period,
+                        loss=args.loss, seed=args.seed)
     signal.signal(signal.SIGINT, emulator.stop)
     signal.signal(signal.SIGTERM, emulator.stop)
     print(f'[rig_emulator] {args.mode}, session {emulator.session:08x}, listening on '
           f'{args.port}, samples to {args.bridge[0]}:{args.bridge[1]}, loss {args.loss:g}',
           flush=True)
-    if args.mode == 'lockstep':
+    if args.mode is Mode.LOCKSTEP:
         emulator.run_lockstep(args.duration)
     else:
         emulator.run_realtime(args.duration)

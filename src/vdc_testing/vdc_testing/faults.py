@@ -48,6 +48,7 @@ from typing import Any
 from vdc_bags import bagio, recover
 from vdc_bags.recorder_node import DEFAULTS as RECORDER_DEFAULTS
 from vdc_bringup import graph
+from vdc_common.modes import Mode
 from vdc_experiments import config
 from vdc_ros_common.timeutil import period_ns as to_period_ns
 from vdc_testing.probe_node import Probe, Stream, status_values
@@ -247,7 +248,7 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
     g = graph.Graph()
     try:
         g.start('controller', graph.node_command(
-            'controller', {'law': 'pid', 'mode': 'realtime'}), tmp / 'logs_controller')
+            'controller', {'law': 'pid', 'mode': Mode.REALTIME}), tmp / 'logs_controller')
         probe.wait_for_subscribers('encoder')
         probe.wait_for_subscribers('reference')
         rig = RigStream(probe)
@@ -443,7 +444,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
             probe.publish('valve_command', voltage=state['voltage'])
             state['last'] = time.monotonic()
     try:
-        g.start('plant', graph.node_command('plant', {'mode': 'realtime',
+        g.start('plant', graph.node_command('plant', {'mode': Mode.REALTIME,
                                                       'sim.duration': 0.0}), tmp / 'logs_plant')
         probe.wait_for_subscribers('valve_command')
         if probe.rx['encoder'].first(time.monotonic(), lambda m: True, 20.0) is None:
@@ -533,7 +534,7 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
     probe = Probe(watch=('reference',))
     g = graph.Graph()
     try:
-        g.start('trajectory', graph.node_command('trajectory', {'mode': 'realtime'}),
+        g.start('trajectory', graph.node_command('trajectory', {'mode': Mode.REALTIME}),
                 tmp / 'logs_trajectory')
         if probe.rx['reference'].first(time.monotonic(), lambda m: True, 20.0) is None:
             raise graph.GraphError('no reference:\n' + g.tail('trajectory'))
@@ -555,7 +556,7 @@ def trajectory_faults(tmp: Path) -> list[FaultResult]:
     # Past the scanned horizon: a chirp whose speed outgrows limits.velocity_max at ~3 s.
     probe = Probe(watch=('reference', 'diagnostics'))
     g = graph.Graph()
-    chirp = {'profile': 'chirp', 'mode': 'realtime', 'check_horizon': 1.0,
+    chirp = {'profile': 'chirp', 'mode': Mode.REALTIME, 'check_horizon': 1.0,
              'chirp.amplitude': 0.1, 'chirp.f0': 0.1, 'chirp.f1': 3.0, 'chirp.sweep_time': 6.0}
     try:
         g.start('trajectory', graph.node_command('trajectory', chirp), tmp / 'logs_chirp')
