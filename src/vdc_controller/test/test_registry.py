@@ -93,6 +93,20 @@ def test_the_toy_law_tracks_the_thesis_sine_in_the_offline_loop(laws):
     np.testing.assert_array_equal(log.u, log.u_d)
 
 
+def test_the_toy_law_is_a_run_of_the_offline_experiment(laws, tmp_path):
+    """The offline experiment picks the plug-in up from the registry: summary and table."""
+    from vdc_experiments import offline
+
+    runs = [spec for spec in offline.default_runs() if spec.name == 'toy_p']
+    assert len(runs) == 1 and runs[0].description == registry.get('toy_p').description
+    summary = offline.run_experiment(3.0, tmp_path, runs=runs, workers=1, plots=False,
+                                     quiet=True)
+    assert list(summary) == ['toy_p'] and summary['toy_p']['law'] == 'toy_p'
+    assert 0.0 < summary['toy_p']['rms_error_deg'] < 5.0
+    assert summary['toy_p']['theta_b_final'] is None
+    assert '| toy_p |' in (tmp_path / 'results.md').read_text()
+
+
 @pytest.mark.parametrize('name', [*BUILT_IN, 'toy_p'])
 @pytest.mark.parametrize('placement', ['valve', 'motion'])
 def test_every_registered_law_keeps_the_contract(laws, name, placement):
