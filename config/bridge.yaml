@@ -4,10 +4,13 @@
 hardware_bridge:
   ros__parameters:
     target_host: 127.0.0.1          # estimate: the emulator on this machine; the rig's I/O board address on a real setup
-    target_port: 47002              # estimate: free UDP port, documented in the protocol (README)
-    local_port: 47001               # estimate: free UDP port, documented in the protocol (README)
+    target_port: 47002              # estimate: free UDP port, documented in the protocol (docs/bridge.md)
+    local_port: 47001               # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
     autostart: true                 # issue 5: configure + activate at start-up; false under a lifecycle manager
+    # lock-step: subscriber counts to wait for before the first sample, besides the controller
+    # and the trajectory (issue 13); = vdc_bringup.graph.required_subscribers(False), no recorder
+    required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', '/clock=3']  # issue 13
     calibration:
       counts_per_rev: 4096          # [-] thesis 4.1: 12-bit encoder
       zero_offset: 0                # [-] estimate: the emulator zeroes at theta = 0; set from the rig's homing

@@ -2,7 +2,7 @@
 vdc_controller:
   ros__parameters:
     law: vdc_bsi                    # a vdc_controller.registry name: pid | vdc | vdc_bsi | vdc_adaptive (issue 2 / node parameter); mode, control_period: common.yaml
-    bsi_placement: motion           # valve (thesis App. C/D) | motion: README "backlash inverse placement"
+    bsi_placement: motion           # valve (thesis App. C/D) | motion: docs/results.md "Against the rig" (placement comparison)
     valve_bsi_lambda: 0.6           # [1/s] Table 4.1 lambda of VDC + backlash inverse (valve placement)
     pid:
       kp: 5.729578                  # [V/rad] Table 4.1 k_p = 0.100 V/deg
@@ -11,12 +11,12 @@ vdc_controller:
       u_max: 10.0                   # [V] datasheet 4WRPEH: +-10 V
     vdc:
       lam: 5.0                      # [1/s] Table 4.1 lambda (VDC)
-      k_v: 2000.0                   # [N m s/rad] estimate: not in Table 4.1; retuned on the model (README, VDC tuning)
+      k_v: 2000.0                   # [N m s/rad] estimate: not in Table 4.1; retuned on the model (docs/derivations.md, tuning notes)
       k_fp: 6.0e-8                  # [m^2/(N s)] Table 4.1 (k_fp beta = 72 1/s pressure-force loop)
       k_x: 2.0e-2                   # [m] Table 4.1
       gma_sigma: 0.6                # [-] thesis (4.2)
       u_max: 10.0                   # [V] datasheet 4WRPEH
-      force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (README)
+      force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (docs/derivations.md, tuning notes)
     model:
       inertia: 153.23               # [kg m^2] thesis 1.3 masses with the 1 m arm estimate: 147 L^2 + 18.45 L^2/3 + shaft
       gravity_moment: 1532.6        # [N m] Appendix A regressor gravity term: (147 L + 18.45 L/2) g
@@ -53,14 +53,14 @@ vdc_controller:
       c_r0: 0.1666667               # [deg] thesis 4.4.2: 20' total at most -> +10'
       c_l0: -0.1666667              # [deg] thesis 4.4.2: -10'
       c_max: 0.3333333              # [deg] thesis 4.4.2: |c| <= 1/3 deg
-      gamma: [2.0e-4, 2.0e-4]       # [-] estimate: Table 4.1 Gamma_N = 0.02 retuned; at 0.02 theta_b swings between its bounds every period (README)
+      gamma: [2.0e-4, 2.0e-4]       # [-] estimate: Table 4.1 Gamma_N = 0.02 retuned; at 0.02 theta_b swings between its bounds every period (docs/derivations.md, tuning notes)
       k_ag: 0.5                     # [-] Table 4.1 K_AG
       error_filter_time_constant: 0.05  # [s] estimate: piston-to-shaft error model is fast
       max_rate: 0.5                 # [rad/s] estimate: gap crossed in 12 ms, 3x the peak shaft speed
       torque_hysteresis: 5.0        # [N m] estimate: 2 % of the peak gravity torque
       adapt: true                   # thesis 4.4.2: adaptive
     adaptation:
-      rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: mechanical and friction estimates only; fluid/valve off (README: noise-driven drift)
+      rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: mechanical and friction estimates only; fluid/valve off (docs/derivations.md: noise-driven drift)
       lower_ratio: 0.5              # [-] estimate: P-function bounds at 50 % of nominal
       upper_ratio: 1.5              # [-] estimate: and 150 %
     supervisor:

@@ -19,8 +19,9 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, ClassVar
 
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
 from vdc_common.units import BAR, DEG
 
 
@@ -98,6 +99,27 @@ class PlantParams:
     # Integrator.
     max_substep: float = 5.0e-5  # RK4 sub-step bound [s]
 
+    #: Valid range of each field with one of its own (``validate`` and the plant node's
+    #: parameter descriptors); cross-field rules are in ``validate``.
+    RANGES: ClassVar[dict[str, Range]] = {
+        **dict.fromkeys((
+            'supply_pressure', 'atmospheric_pressure', 'c_p1', 'c_n1', 'c_p2', 'c_n2',
+            'valve_voltage_limit', 'laminar_pressure', 'spool_bandwidth_hz', 'spool_damping',
+            'bulk_modulus', 'area_a', 'area_b', 'dead_volume_a', 'dead_volume_b',
+            'air_release_pressure', 'relief_pressure', 'relief_gain', 'rated_torque',
+            'rated_pressure', 'piston_mass', 'piston_inertia_axial', 'contact_stiffness',
+            'shaft_inertia', 'arm_mass', 'arm_length', 'load_mass', 'gravity',
+            'stribeck_velocity', 'friction_smoothing_velocity', 'pressure_range_max',
+            'pressure_resolution', 'max_substep', 'encoder_counts_per_rev'), POSITIVE),
+        **dict.fromkeys((
+            'tank_pressure', 'leakage_coefficient', 'piston_rotation_ratio', 'piston_viscous',
+            'contact_damping', 'coulomb_torque', 'static_torque', 'viscous_friction',
+            'angle_noise_std', 'pressure_noise_std', 'backlash_right', 'noise_seed'),
+            NON_NEGATIVE),
+        'backlash_left': Range(hi=0.0, note='c_l'),
+        'hanging_angle': Range(-math.pi, 3.0 * math.pi, unit='rad'),
+    }
+
     # ------------------------------------------------------------------ derived
     @property
     def transmission_ratio(self) -> float:
@@ -155,39 +177,13 @@ class PlantParams:
         Raises:
             PlantError: naming the first offending field and the allowed range.
         """
-        positive = (
-            'supply_pressure', 'atmospheric_pressure', 'c_p1', 'c_n1', 'c_p2', 'c_n2',
-            'valve_voltage_limit', 'laminar_pressure', 'spool_bandwidth_hz', 'spool_damping',
-            'bulk_modulus', 'area_a', 'area_b', 'dead_volume_a', 'dead_volume_b',
-            'air_release_pressure', 'relief_pressure', 'relief_gain', 'rated_torque',
-            'rated_pressure', 'piston_mass', 'piston_inertia_axial', 'contact_stiffness',
-            'shaft_inertia', 'arm_mass', 'arm_length', 'load_mass', 'gravity',
-            'stribeck_velocity', 'friction_smoothing_velocity', 'pressure_range_max',
-            'pressure_resolution', 'max_substep', 'encoder_counts_per_rev',
-        )
-        non_negative = (
-            'tank_pressure', 'leakage_coefficient', 'piston_rotation_ratio', 'piston_viscous',
-            'contact_damping', 'coulomb_torque', 'static_torque', 'viscous_friction',
-            'angle_noise_std', 'pressure_noise_std', 'backlash_right', 'noise_seed',
-        )
-        for name in positive:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise PlantError(f'{name} = {value!r}: must be finite and > 0')
-        for name in non_negative:
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise PlantError(f'{name} = {value!r}: must be finite and >= 0')
-        if not (math.isfinite(self.backlash_left) and self.backlash_left <= 0.0):
-            raise PlantError(f'backlash_left = {self.backlash_left!r}: must be <= 0 (c_l)')
+        check_fields(self, self.RANGES, '', PlantError)
         if self.tank_pressure >= self.supply_pressure:
             raise PlantError('tank_pressure must be below supply_pressure (p_s >> p_r)')
         if self.supply_pressure > self.relief_pressure:
             raise PlantError('supply_pressure must not exceed relief_pressure')
         if self.static_torque < self.coulomb_torque:
             raise PlantError('static_torque must be >= coulomb_torque (Stribeck peak)')
-        if not -math.pi <= self.hanging_angle <= 3.0 * math.pi:
-            raise PlantError('hanging_angle must lie in [-pi, 3 pi] rad')
         return self
 
     # ------------------------------------------------------------------ mapping

@@ -10,11 +10,17 @@ declared through ``vdc_ros_common.params.declare_common``):
 * ``lockstep``: simulated time. Tick k publishes /clock = k T and the samples stamped k T,
   then waits for the command stamped k T, integrates one period and goes on. Nothing
   depends on CPU load; the run ends after ``sim.duration`` and the node exits. Tick 0 waits
-  until ``sim.required_subscribers`` (``topic=count``) have been in the graph for 0.5 s
-  without a break (``vdc_common.start_gate.StartGate``).
+  for the controller (a node publishing ``valve_command``, matched with the plant's
+  subscription, and subscribing encoder, pressures and reference), the trajectory (a node
+  publishing ``reference`` and subscribing ``/clock``) and ``sim.required_subscribers``
+  (``topic=count``; counted as matched with the plant's publisher for its own topics),
+  all present for 0.5 s without a break (``vdc_common.start_gate.StartGate``); once a
+  second the log says what it is still waiting for. A tick unanswered for 1 s is sent
+  again, the same messages (``start_gate.Resend``); an answer to a tick already answered
+  is ignored and counted. ``run_start`` (latched) announces the run's first stamp: 0.
 * ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
   command held and publishes the samples. A command older than ``sim.command_timeout``
-  counts as 0 V (the valve's dead-man).
+  counts as 0 V (the valve's dead-man). ``run_start`` announces the first sample's stamp.
 
 Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.ZERO``): a command that
 is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is rejected, counted and replaced
@@ -36,6 +42,7 @@ import time
 from typing import Any
 
 import rclpy
+from builtin_interfaces.msg import Time
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
@@ -44,18 +51,22 @@ from rosgraph_msgs.msg import Clock
 from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
 from vdc_common.modes import Mode
-from vdc_common.start_gate import StartGate
+from vdc_common.param_files import parameter_sources
+from vdc_common.ranges import NON_NEGATIVE
+from vdc_common.start_gate import Resend
 from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_interfaces.msg import ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import flush_publishers, run_node
 from vdc_ros_common.params import (
     ParameterError,
+    RangedParameters,
     declare_common,
     declare_tree,
     parse_required,
     validate_changes,
 )
+from vdc_ros_common.start import RUN_START, RUN_START_QOS, NodeGraph, lockstep_gate
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 #: Default of ``sim.initial_angle`` [rad]: thesis (4.9), the sine starts at its 12 deg bias.
@@ -66,14 +77,21 @@ SIM_DEFAULTS = {
     'sim.duration': 120.0,
     'sim.initial_angle': INITIAL_ANGLE,
     'sim.command_timeout': 0.02,
-    'sim.required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1'],
+    'sim.required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1',
+                                 'controller_status=0', '/clock=3'],
 }
 SIM_DESCRIPTIONS = {
     'sim.duration': 'simulated time to run, 0 = until stopped [s]',
     'sim.initial_angle': 'shaft angle at rest at t = 0 [rad]',
     'sim.command_timeout': 'real-time dead-man: older commands count as 0 V [s]',
-    'sim.required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0',
+    'sim.required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0 '
+                                '[topic=count]',
+    'spool_dynamics': 'second-order spool model on (false: the spool follows at once) [-]',
 }
+#: Valid ranges of the parameters (``RangedParameters``): the node's own and PlantParams'.
+SIM_RANGES = {'sim.duration': NON_NEGATIVE,
+              'sim.command_timeout': SafetyLimits.RANGES['command_timeout'],
+              **PlantParams.RANGES}
 
 
 def plant_defaults() -> dict[str, object]:
@@ -88,24 +106,23 @@ def command_timeout(value: object) -> float:
         ParameterError: unless 0 < value <= 1 s.
     """
     timeout = float(value)  # type: ignore[arg-type]
-    if not 0.0 < timeout <= 1.0:
-        raise ParameterError(f'sim.command_timeout = {timeout}: must lie in (0, 1] s')
+    SIM_RANGES['sim.command_timeout'].check('sim.command_timeout', timeout, ParameterError)
     return timeout
 
 
-class PlantSimNode(Node):
+class PlantSimNode(RangedParameters, Node):
     """Simulated rig in lock-step or real-time mode."""
 
     def __init__(self) -> None:
         super().__init__('hydraulic_plant_sim')
         self.mode, self.period = declare_common(self)
         defaults = {**SIM_DEFAULTS, **plant_defaults()}
-        self.values = declare_tree(self, defaults, SIM_DESCRIPTIONS,
-                                   read_only=[k for k in defaults if k != 'sim.command_timeout'])
+        self.values = declare_tree(self, defaults, SIM_DESCRIPTIONS, ranges=SIM_RANGES,
+                                   read_only=[k for k in defaults if k != 'sim.command_timeout'],
+                                   sources=parameter_sources('plant.yaml'))
         values = dict(self.values)
         duration = float(values.pop('sim.duration'))
-        if duration < 0.0:
-            raise ParameterError(f'sim.duration = {duration}: must be >= 0')
+        SIM_RANGES['sim.duration'].check('sim.duration', duration, ParameterError)
         self.timeout = command_timeout(values.pop('sim.command_timeout'))
         self.required = parse_required(values.pop('sim.required_subscribers'))
         initial_angle = float(values.pop('sim.initial_angle'))
@@ -127,14 +144,25 @@ class PlantSimNode(Node):
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.pressure_pub = self.create_publisher(ChamberPressures, topics.PRESSURES,
                                                   topics.DATA_QOS)
-        self.create_subscription(ValveCommand, topics.VALVE_COMMAND, self.on_command,
-                                 topics.subscription_qos(self.mode))
+        self.command_sub = self.create_subscription(
+            ValveCommand, topics.VALVE_COMMAND, self.on_command,
+            topics.subscription_qos(self.mode))
+        self.run_start_pub = self.create_publisher(Time, RUN_START, RUN_START_QOS)
+        self.run_started = False
         self.last_tick_wall: float | None = None
         if self.mode is Mode.LOCKSTEP:
             self.clock_pub = self.create_publisher(Clock, '/clock', topics.DATA_QOS)
             self.started = False
-            self.gate = StartGate()
-            self.start_timer = self.create_timer(0.05, self.on_start_check)
+            self.gate = lockstep_gate(self.required)
+            self.graph_view = NodeGraph(
+                self, {topics.ENCODER: self.encoder_pub, topics.PRESSURES: self.pressure_pub,
+                       '/clock': self.clock_pub}, {topics.VALVE_COMMAND: self.command_sub})
+            self.resend = Resend()
+            self.duplicates = 0  # answers to a tick already answered (after a re-send)
+            self.tick_msgs: tuple[Clock, Encoder, ChamberPressures] | None = None
+            steady = RosClock(clock_type=ClockType.STEADY_TIME)
+            self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
+            self.create_timer(0.1, self.on_resend_check, clock=steady)
         else:
             self.create_timer(self.period, self.on_realtime_tick)
         self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360')
@@ -156,20 +184,51 @@ class PlantSimNode(Node):
         return self.guard.deadman
 
     def on_start_check(self) -> None:
-        """Start tick 0 once the required subscribers have been in the graph for 0.5 s."""
-        missing = {t: n for t, n in self.required.items() if self.count_subscribers(t) < n}
-        if not self.gate.update(not missing, time.monotonic()):
+        """Start tick 0 once controller, trajectory and required subscribers stayed 0.5 s.
+
+        Until then, once a second, the log says what the graph still lacks.
+        """
+        now = time.monotonic()
+        if not self.gate.check(self.graph_view, now):
+            report = self.gate.waiting_report(now)
+            if report is not None:
+                self.get_logger().info(report)
             return
         self.start_timer.cancel()
         self.started = True
         self.get_logger().info('graph ready, starting lock-step run')
+        self.announce_start(0)
         self.publish_tick()
 
+    def announce_start(self, stamp_ns: int) -> None:
+        """Publish ``run_start`` (latched) once: the first stamp of the run."""
+        if not self.run_started:
+            self.run_started = True
+            self.run_start_pub.publish(to_time(stamp_ns))
+
     def publish_tick(self) -> None:
-        """Publish /clock and the samples of the current tick."""
+        """Publish /clock and the samples of the current tick (kept for a re-send)."""
         stamp_ns = self.tick * self.period_ns
-        self.clock_pub.publish(Clock(clock=to_time(stamp_ns)))
-        self.publish_samples(stamp_ns)
+        clock = Clock(clock=to_time(stamp_ns))
+        self.clock_pub.publish(clock)
+        encoder, pressures = self.publish_samples(stamp_ns)
+        self.tick_msgs = (clock, encoder, pressures)
+        self.resend.sent(time.monotonic())
+
+    def on_resend_check(self) -> None:
+        """Send the current tick again, the same messages, while it stays unanswered."""
+        if not self.started or self.done or self.tick_msgs is None:
+            return
+        if not self.resend.due(time.monotonic()):
+            return
+        self.get_logger().warning(
+            f'tick {self.tick} unanswered for {self.resend.timeout:g} s: re-sending tick '
+            f'{self.tick} ({self.resend.count} re-sent so far); '
+            + (', '.join(self.gate.missing(self.graph_view)) or 'the graph looks complete'))
+        clock, encoder, pressures = self.tick_msgs
+        self.clock_pub.publish(clock)
+        self.encoder_pub.publish(encoder)
+        self.pressure_pub.publish(pressures)
 
     def apply_parameters(self, values: dict[str, Any]) -> None:
         """Run-time change of ``sim.command_timeout`` (the others are read-only)."""
@@ -185,16 +244,26 @@ class PlantSimNode(Node):
 
     def counters(self) -> dict[str, object]:
         """Diagnostic values of the valve fail-safes."""
-        return {'applied voltage [V]': self.applied, 'rejected commands [-]': self.rejected,
-                'dead-man events [-]': self.guard.deadman_events, 'ticks [-]': self.tick,
-                'longest tick interval [s]': self.max_tick_gap}
+        out: dict[str, object] = {
+            'applied voltage [V]': self.applied, 'rejected commands [-]': self.rejected,
+            'dead-man events [-]': self.guard.deadman_events, 'ticks [-]': self.tick,
+            'longest tick interval [s]': self.max_tick_gap}
+        if self.mode is Mode.LOCKSTEP:
+            out['re-sent ticks [-]'] = self.resend.count
+            out['duplicate answers [-]'] = self.duplicates
+        return out
 
     def on_command(self, msg: ValveCommand) -> None:
         """Lock-step: integrate when the awaited command arrives. Real-time: hold it.
 
         A NaN, infinite or out-of-range voltage is rejected: counted, reported and replaced
-        by 0 V. In real time the dead-man keeps timing the last valid command.
+        by 0 V. In real time the dead-man keeps timing the last valid command. In lock-step
+        an answer to a tick already answered (possible after a re-send) changes nothing.
         """
+        if (self.mode is Mode.LOCKSTEP and self.started
+                and to_ns(msg.header.stamp) < self.tick * self.period_ns):
+            self.duplicates += 1
+            return
         voltage = msg.voltage
         if not self.guard.on_command(voltage, time.monotonic()):
             self.diagnostics.publish(
@@ -208,6 +277,7 @@ class PlantSimNode(Node):
             self.out_of_turn += 1
             return
         self.applied = voltage
+        self.resend.answered()
         self.plant.step(voltage)
         self.tick += 1
         if self.ticks and self.tick % max(1, self.ticks // 10) == 0:
@@ -255,13 +325,15 @@ class PlantSimNode(Node):
         self.applied = applied
         self.plant.advance(self.applied, dt)
         self.tick += 1
-        self.publish_samples(self.get_clock().now().nanoseconds)
+        stamp_ns = self.get_clock().now().nanoseconds
+        self.announce_start(stamp_ns)
+        self.publish_samples(stamp_ns)
         if self.ticks and self.tick >= self.ticks:
             self.finish()
 
     # ------------------------------------------------------------------- common
-    def publish_samples(self, stamp_ns: int) -> None:
-        """Encoder and pressure messages of the current state."""
+    def publish_samples(self, stamp_ns: int) -> tuple[Encoder, ChamberPressures]:
+        """Publish (and return) the encoder and pressure messages of the current state."""
         sample = self.plant.measure()
         stamp = to_time(stamp_ns)
         encoder = Encoder(counts=sample.encoder_counts, angle=sample.theta)
@@ -272,6 +344,7 @@ class PlantSimNode(Node):
         pressures.header.stamp = stamp
         self.encoder_pub.publish(encoder)
         self.pressure_pub.publish(pressures)
+        return encoder, pressures
 
 
 def main(args: list[str] | None = None) -> int:

@@ -18,8 +18,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntFlag
+from typing import ClassVar
 
 from trajectory_gen.profiles import Profile, ProfileError
+from vdc_common.ranges import POSITIVE, Range, check_fields
 
 
 class Limited(IntFlag):
@@ -45,6 +47,10 @@ class ReferenceLimits:
     angle_max: float = 1.04719755
     velocity_max: float = 1.0
     acceleration_max: float = 10.0
+    #: Valid range of each field with one of its own (``validate`` and the node's
+    #: descriptors); the angle limits need only min < max.
+    RANGES: ClassVar[dict[str, Range]] = dict.fromkeys(('velocity_max', 'acceleration_max'),
+                                                       POSITIVE)
 
     def validate(self) -> ReferenceLimits:
         """Raise ProfileError naming an invalid limit and its allowed range."""
@@ -52,10 +58,7 @@ class ReferenceLimits:
                 and self.angle_min < self.angle_max):
             raise ProfileError(f'limits.angle_min = {self.angle_min!r}, limits.angle_max = '
                                f'{self.angle_max!r}: need finite angle_min < angle_max')
-        for name in ('velocity_max', 'acceleration_max'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ProfileError(f'limits.{name} = {value!r}: must be finite and > 0')
+        check_fields(self, self.RANGES, 'limits.', ProfileError)
         return self
 
 

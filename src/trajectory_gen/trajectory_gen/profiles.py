@@ -10,8 +10,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import ClassVar, Protocol
 
+from vdc_common.ranges import Range, check_fields
 from vdc_common.units import DEG
 
 
@@ -36,6 +37,11 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+#: ``> 0`` and ``>= 0`` of a profile field, checked after all its values were found finite.
+POSITIVE = Range(0.0, lo_open=True, finite_word=False)
+NON_NEGATIVE = Range(0.0, finite_word=False)
+
+
 @dataclass(frozen=True)
 class ThesisSine:
     """theta_d = A sin(w t + phase) + bias, (4.9): 10 deg sin(1 t) + 12 deg by default.
@@ -51,13 +57,14 @@ class ThesisSine:
     bias: float = 12.0 * DEG
     frequency: float = 1.0
     phase: float = 0.0
+    #: Valid range of each field with one (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'amplitude': NON_NEGATIVE, 'frequency': POSITIVE}
 
     def validate(self) -> ThesisSine:
         """Raise ProfileError for a non-finite value or a negative amplitude/frequency."""
         _require(_finite(self.amplitude, self.bias, self.frequency, self.phase),
                  'sine: every parameter must be finite')
-        _require(self.amplitude >= 0.0, f'sine.amplitude = {self.amplitude}: must be >= 0')
-        _require(self.frequency > 0.0, f'sine.frequency = {self.frequency}: must be > 0')
+        check_fields(self, self.RANGES, 'sine.', ProfileError)
         return self
 
     def __call__(self, t: float) -> tuple[float, float, float]:
@@ -81,11 +88,13 @@ class Step:
     initial: float = 12.0 * DEG
     final: float = 17.0 * DEG
     t_step: float = 1.0
+    #: Valid range of each field with one (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'t_step': NON_NEGATIVE}
 
     def validate(self) -> Step:
         """Raise ProfileError for a non-finite value or t_step < 0."""
         _require(_finite(self.initial, self.final, self.t_step), 'step: values must be finite')
-        _require(self.t_step >= 0.0, f'step.t_step = {self.t_step}: must be >= 0')
+        check_fields(self, self.RANGES, 'step.', ProfileError)
         return self
 
     def __call__(self, t: float) -> tuple[float, float, float]:
@@ -107,13 +116,14 @@ class SmoothStep:
     final: float = 17.0 * DEG
     t_start: float = 1.0
     duration: float = 2.0
+    #: Valid range of each field with one (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'t_start': NON_NEGATIVE, 'duration': POSITIVE}
 
     def validate(self) -> SmoothStep:
         """Raise ProfileError for a non-finite value, t_start < 0 or duration <= 0."""
         _require(_finite(self.initial, self.final, self.t_start, self.duration),
                  'smooth_step: values must be finite')
-        _require(self.t_start >= 0.0, f'smooth_step.t_start = {self.t_start}: must be >= 0')
-        _require(self.duration > 0.0, f'smooth_step.duration = {self.duration}: must be > 0')
+        check_fields(self, self.RANGES, 'smooth_step.', ProfileError)
         return self
 
     def __call__(self, t: float) -> tuple[float, float, float]:
@@ -149,14 +159,15 @@ class Chirp:
     f0: float = 0.1
     f1: float = 2.0
     sweep_time: float = 60.0
+    #: Valid range of each field with one (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'amplitude': NON_NEGATIVE, 'f0': POSITIVE,
+                                          'f1': POSITIVE, 'sweep_time': POSITIVE}
 
     def validate(self) -> Chirp:
         """Raise ProfileError for non-finite values or non-positive frequencies/time."""
         _require(_finite(self.amplitude, self.bias, self.f0, self.f1, self.sweep_time),
                  'chirp: values must be finite')
-        _require(self.amplitude >= 0.0, f'chirp.amplitude = {self.amplitude}: must be >= 0')
-        _require(self.f0 > 0.0 and self.f1 > 0.0, 'chirp.f0 and chirp.f1 must be > 0')
-        _require(self.sweep_time > 0.0, f'chirp.sweep_time = {self.sweep_time}: must be > 0')
+        check_fields(self, self.RANGES, 'chirp.', ProfileError)
         return self
 
     def __call__(self, t: float) -> tuple[float, float, float]:

@@ -6,7 +6,8 @@ Lock-step (``mode: lockstep``, with ``use_sim_time``): on each /clock tick k it 
 the references up to tick k + ``lookahead``, each evaluated at exactly t = i T (as the
 offline loop does) and stamped i T. The lookahead (default 1) saves the controller a hop of
 waiting; ``duration`` (set to the plant's) stops it at the run's last tick, so a run records
-exactly one reference per tick.
+exactly one reference per tick. A repeated /clock (the plant re-sends an unanswered tick,
+``vdc_common.start_gate.Resend``) publishes the same references of that tick again.
 Real-time: a wall-clock timer publishes the reference for the current time.
 
 Limits (``limits.*``, ``trajectory_gen.limits``): at start-up the profile is sampled over
@@ -34,12 +35,15 @@ from rosgraph_msgs.msg import Clock
 from trajectory_gen.limits import ReferenceLimiter, ReferenceLimits, check_profile
 from trajectory_gen.profiles import PROFILES, Profile, ProfileError, make_profile
 from vdc_common.modes import Mode
+from vdc_common.param_files import parameter_sources
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE
 from vdc_common.units import NS_PER_S
 from vdc_interfaces.msg import Reference
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
 from vdc_ros_common.params import (
     ParameterError,
+    RangedParameters,
     declare_common,
     declare_tree,
     validate_changes,
@@ -56,7 +60,7 @@ NODE_DEFAULTS: dict[str, Any] = {
 }
 READ_ONLY = ('lookahead', 'duration', 'check_horizon')
 DESCRIPTIONS = {
-    'profile': f'profile kind: {" | ".join(PROFILES)}',
+    'profile': f'profile kind: {" | ".join(PROFILES)} [-]',
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
     'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
     'check_horizon': 'start-up scan of the profile against the limits if unbounded [s]',
@@ -64,6 +68,15 @@ DESCRIPTIONS = {
     'limits.angle_max': 'highest reference angle [rad]',
     'limits.velocity_max': 'largest |reference velocity| [rad/s]',
     'limits.acceleration_max': 'largest |reference acceleration| [rad/s^2]',
+}
+
+
+#: Valid ranges (``RangedParameters``): the node's own, the limits' and every profile's.
+RANGES = {
+    'lookahead': NON_NEGATIVE, 'duration': NON_NEGATIVE, 'check_horizon': POSITIVE,
+    **{f'limits.{k}': v for k, v in ReferenceLimits.RANGES.items()},
+    **{f'{kind}.{k}': v for kind, cls in PROFILES.items()
+       for k, v in getattr(cls, 'RANGES', {}).items()},
 }
 
 
@@ -77,28 +90,28 @@ def profile_defaults() -> dict[str, Any]:
     return out
 
 
-class TrajectoryNode(Node):
+class TrajectoryNode(RangedParameters, Node):
     """Reference publisher."""
 
     def __init__(self) -> None:
         super().__init__('trajectory_gen')
         self.mode, self.period = declare_common(self)
         self.values = declare_tree(self, {**NODE_DEFAULTS, **profile_defaults()}, DESCRIPTIONS,
-                                   read_only=READ_ONLY)
+                                   ranges=RANGES, read_only=READ_ONLY,
+                                   sources=parameter_sources('trajectory.yaml'))
         values = self.values
         self.lookahead = int(values['lookahead'])
-        if self.lookahead < 0:
-            raise ParameterError(f'lookahead = {self.lookahead}: must be >= 0')
+        RANGES['lookahead'].check('lookahead', self.lookahead, ParameterError)
         duration = float(values['duration'])
-        if duration < 0.0:
-            raise ParameterError(f'duration = {duration}: must be >= 0')
+        RANGES['duration'].check('duration', duration, ParameterError)
         self.horizon = duration if duration > 0.0 else float(values['check_horizon'])
-        if not self.horizon > 0.0:
-            raise ParameterError(f'check_horizon = {self.horizon}: must be > 0')
+        RANGES['check_horizon'].check('check_horizon', self.horizon, ParameterError)
         self.profile, self.limiter = self.build(values)
         self.period_ns = period_ns(self.period)
         self.last_tick = int(round(duration / self.period)) - 1 if duration > 0.0 else None
         self.next_tick = 0
+        self.clock_tick: int | None = None  # lock-step: the newest /clock tick seen
+        self.sent: dict[int, Reference] = {}  # lock-step: references of ticks not yet passed
         self.pub = self.create_publisher(Reference, topics.REFERENCE, topics.DATA_QOS)
         if self.mode is Mode.LOCKSTEP:
             self.create_subscription(Clock, '/clock', self.on_clock, topics.DATA_QOS)
@@ -150,22 +163,35 @@ class TrajectoryNode(Node):
                                  {'clipped samples [-]': clipped,
                                   'published samples [-]': self.next_tick})
 
-    def publish(self, t: float, stamp_ns: int) -> None:
-        """Publish the profile at time ``t`` [s] with the given stamp."""
+    def publish(self, t: float, stamp_ns: int) -> Reference:
+        """Publish (and return) the profile at time ``t`` [s] with the given stamp."""
         theta, omega, alpha, limited = self.limiter.apply(*self.profile(t))
         msg = Reference(angle=theta, velocity=omega, acceleration=alpha, limited=int(limited))
         msg.header.stamp = to_time(stamp_ns)
         self.pub.publish(msg)
+        return msg
 
     def on_clock(self, msg: Clock) -> None:
-        """Publish every reference up to the clock's tick plus the lookahead."""
+        """Publish every reference up to the clock's tick plus the lookahead.
+
+        The same /clock again (the plant re-sends an unanswered tick) publishes that tick's
+        references again, the same messages: reference k may be what was lost.
+        """
         tick = int(round(to_ns(msg.clock) / self.period_ns))
+        if self.clock_tick is not None and tick <= self.clock_tick:
+            for k in range(tick, self.next_tick):
+                if k in self.sent:
+                    self.pub.publish(self.sent[k])
+            return
+        self.clock_tick = tick
+        for k in [k for k in self.sent if k < tick]:
+            del self.sent[k]  # answered: the plant moved on
         last = tick + self.lookahead
         if self.last_tick is not None:
             last = min(last, self.last_tick)
         while self.next_tick <= last:
             k = self.next_tick
-            self.publish(k * self.period, k * self.period_ns)
+            self.sent[k] = self.publish(k * self.period, k * self.period_ns)
             self.next_tick += 1
 
     def on_timer(self) -> None:

@@ -11,8 +11,10 @@ from vdc_bags.recording import (
     TopicStats,
     cdr_stamp,
     format_report,
+    late_start_text,
     parse_rates,
     rate_for,
+    report_mapping,
 )
 from vdc_common.runlog import RunLog
 
@@ -43,6 +45,55 @@ def test_expected_missing_gaps_and_repeats():
     table = format_report({'/encoder': stats, '/diagnostics': TopicStats()})
     assert '| /encoder | 1000 | 952 | 0 | 1000 | 50 | 1 | 2 |' in table
     assert '| /diagnostics | - | 0 | 0 | - | - | - | - |' in table
+
+
+def test_counts_start_at_the_run_start_not_at_the_first_message():
+    # A recorder that joined 1.22 s into a 1 kHz run (issue 13): 1220 messages never seen.
+    stats = TopicStats(rate=1000.0, start=0)
+    for k in range(1220, 2000):
+        stats.add(cdr(k * 1_000_000))
+    assert stats.expected == 2000 and stats.received == 780
+    assert stats.missing == 1220 and stats.missing_at_start == 1220
+    assert late_start_text('/encoder', stats) == (
+        '/encoder: recording began 1.220 s after the run started: its first 1220 messages '
+        'are missing from the bag')
+    row = report_mapping({'/encoder': stats})['/encoder']
+    assert row['missing'] == 1220 and row['missing_at_start'] == 1220 and row['run_start'] == 0
+    assert format_report({'/encoder': stats}).splitlines()[-1].endswith('| 1220 |')
+
+
+def test_a_recording_from_the_run_start_misses_nothing():
+    stats = TopicStats(rate=1000.0, start=0)
+    for k in range(2000):
+        stats.add(cdr(k * 1_000_000))
+    assert (stats.expected, stats.missing, stats.missing_at_start) == (2000, 0, 0)
+    assert late_start_text('/encoder', stats) is None
+
+
+def test_without_a_run_start_the_count_starts_at_the_first_message():
+    # No plant announced the run (a probe's stream): as before, from the first stamp.
+    stats = TopicStats(rate=1000.0)
+    for k in range(500, 1000):
+        stats.add(cdr(k * 1_000_000))
+    assert (stats.expected, stats.missing, stats.missing_at_start) == (500, 0, 0)
+
+
+def test_a_run_start_learnt_late_applies_to_what_was_counted():
+    stats = TopicStats(rate=1000.0)
+    for k in range(300, 400):
+        stats.add(cdr(10**9 + k * 1_000_000))
+    stats.start = 10**9  # run_start arrived after the first messages (real-time stamps)
+    assert stats.expected == 400 and stats.missing_at_start == 300
+    # A message stamped before the announced start counts from itself.
+    stats.add(cdr(10**9 - 5_000_000))
+    assert stats.origin == 10**9 - 5_000_000 and stats.expected == 405
+
+
+def test_topics_without_a_rate_expect_nothing():
+    stats = TopicStats(start=0)
+    stats.add(cdr(5 * 10**9))
+    assert stats.expected is None and stats.missing_at_start is None
+    assert late_start_text('/diagnostics', stats) is None
 
 
 def test_rates_parse_and_match_namespaced_topics():

@@ -12,9 +12,13 @@ Evidence first:
 * Every ``flush_period`` the open MCAP chunk is closed and flushed to disk, so a SIGKILL
   loses at most that much; ``python -m vdc_bags.recover BAG`` rebuilds such a bag.
 * For topics with a known rate (``expected_rates``, ``topic=Hz``) the header stamps give
-  expected-versus-received counts (``vdc_bags.recording``); they are reported on
+  expected-versus-received counts (``vdc_bags.recording``) from the run's start, which
+  the plant or the bridge announces on the latched ``run_start`` topic (0 in lock-step):
+  a recorder started after the run began logs a warning per topic and reports the
+  messages it never saw (``missing_at_start``). The counts are reported on
   ``/diagnostics`` every second, printed at the end and written to
-  ``<bag>/recording_report.yaml``.
+  ``<bag>/recording_report.yaml``. A topic whose every publisher is transient local
+  (latched, such as ``run_start``) is recorded transient local, as ``ros2 bag`` does.
 * A bag that cannot be created (unwritable or missing parent, full disk) stops the node at
   start-up with one line and exit code 3. A write that fails mid-run (disk full) stops the
   recording with one line naming the error and the recover command, closes what it can
@@ -33,16 +37,27 @@ from typing import Any
 
 import rclpy
 import yaml
+from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from vdc_bags.recording import TopicStats, format_report, parse_rates, rate_for, report_mapping
+from vdc_bags.recording import (
+    TopicStats,
+    format_report,
+    late_start_text,
+    parse_rates,
+    rate_for,
+    report_mapping,
+)
+from vdc_common.ranges import POSITIVE, Range
 from vdc_ros_common import diagnostics
 from vdc_ros_common.node_main import EXIT_RUNTIME_FAULT, run_node
-from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.params import ParameterError, RangedParameters, declare_tree
+from vdc_ros_common.start import RUN_START, RUN_START_QOS
+from vdc_ros_common.timeutil import to_ns
 
 SUITE_RATES = ['/clock=1000', 'encoder=1000', 'pressures=1000', 'reference=1000',
                'valve_command=1000', 'controller_status=1000']
@@ -59,11 +74,14 @@ DESCRIPTIONS = {
     'discovery_period': 'graph polling period for new topics [s]',
     'flush_period': 'close and flush the open MCAP chunk this often: the most a SIGKILL '
                     'loses [s]',
-    'include': 'regular expression a topic name must match',
-    'exclude': 'regular expression of topic names to skip',
+    'include': 'regular expression a topic name must match [regex]',
+    'exclude': 'regular expression of topic names to skip [regex]',
     'expected_rates': 'topic=Hz of topics with a known rate, for expected-vs-received '
-                      'counts (header stamps)',
+                      'counts (header stamps) [topic=Hz]',
 }
+#: Valid ranges (``RangedParameters``).
+RANGES = {'discovery_period': POSITIVE,
+          'flush_period': Range(0.0, 60.0, lo_open=True, unit='s')}
 REPORT = 'recording_report.yaml'
 
 
@@ -82,18 +100,17 @@ def msg_definition(msgtype: str) -> str:
     return path.read_text()
 
 
-class RecorderNode(Node):
+class RecorderNode(RangedParameters, Node):
     """Records all topics, discovered as they appear."""
 
     def __init__(self) -> None:
         super().__init__('recorder')
-        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, read_only=list(DEFAULTS))
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, ranges=RANGES,
+                              read_only=list(DEFAULTS))
+        for name, valid in RANGES.items():
+            valid.check(name, values[name], ParameterError)
         period = float(values['discovery_period'])
-        if not period > 0.0:
-            raise ParameterError(f'discovery_period = {period}: must be > 0')
         flush = float(values['flush_period'])
-        if not 0.0 < flush <= 60.0:
-            raise ParameterError(f'flush_period = {flush}: must lie in (0, 60] s')
         try:
             self.include = re.compile(values['include'])
             self.exclude = re.compile(values['exclude']) if values['exclude'] else None
@@ -121,6 +138,8 @@ class RecorderNode(Node):
         self.failed: str | None = None
         self.exit_code = 0
         self.diagnostics = diagnostics.Diagnostics(self)
+        self.run_start: int | None = None  # [ns] the run's first stamp (run_start topic)
+        self.create_subscription(Time, RUN_START, self.on_run_start, RUN_START_QOS)
         # Steady clock: with use_sim_time the ROS clock stands still until /clock runs.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(period, self.discover, clock=steady)
@@ -151,7 +170,8 @@ class RecorderNode(Node):
             except OSError as exc:
                 self.fail(exc)
                 return
-            self.stats[topic] = TopicStats(rate=rate_for(topic, self.rates))
+            self.stats[topic] = TopicStats(rate=rate_for(topic, self.rates),
+                                           start=self.run_start)
             self.create_subscription(cls, topic, self.writer_for(topic), self.qos_for(topic),
                                      raw=True)
             self.get_logger().info(f'recording {topic} [{msgtype}]')
@@ -164,12 +184,38 @@ class RecorderNode(Node):
         self.typestore.register(types)
 
     def qos_for(self, topic: str) -> QoSProfile:
-        """Reliable unless a publisher offers only best effort (it would not match)."""
+        """Reliable unless a publisher offers only best effort (it would not match).
+
+        Transient local when every publisher is (a latched topic such as ``run_start``): the
+        bag then holds its message whenever the recorder joined.
+        """
         reliability = ReliabilityPolicy.RELIABLE
-        for info in self.get_publishers_info_by_topic(topic):
+        infos = self.get_publishers_info_by_topic(topic)
+        for info in infos:
             if info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT:
                 reliability = ReliabilityPolicy.BEST_EFFORT
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=reliability)
+        latched = bool(infos) and all(
+            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=reliability,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                          else DurabilityPolicy.VOLATILE)
+
+    def on_run_start(self, msg: Time) -> None:
+        """The run's first stamp: expected counts start there, late topics are named."""
+        if self.run_start is not None:
+            return
+        self.run_start = to_ns(msg)
+        self.get_logger().info(f'run started at stamp {self.run_start / 1e9:.9f} s')
+        for topic, stats in self.stats.items():
+            stats.start = self.run_start
+            self.report_late(topic, stats)
+
+    def report_late(self, topic: str, stats: TopicStats) -> None:
+        """Warn (log and /diagnostics) when a topic's recording began after the run."""
+        text = late_start_text(topic, stats)
+        if text is not None:
+            self.get_logger().warning(text)
+            self.diagnostics.publish(diagnostics.WARN, text, self.counters())
 
     def writer_for(self, topic: str) -> Any:
         """Callback writing one topic's serialized messages with the node's clock."""
@@ -178,6 +224,8 @@ class RecorderNode(Node):
 
         def write(data: bytes) -> None:
             stats.add(data)
+            if stats.received == 1 and stats.start is not None:
+                self.report_late(topic, stats)
             if self.closed or self.failed:
                 return
             try:

@@ -2,14 +2,18 @@
 
 No ROS here. The recorder hands each serialized message to ``TopicStats.add``; for topics
 whose rate is known (``expected_rates``), the stamp of the message's header (the first
-field of every stamped message, and of rosgraph_msgs/Clock) gives the expected count over
-the recorded span::
+field of every stamped message, and of rosgraph_msgs/Clock) gives the expected count from
+the run's start::
 
-    expected = round((last_stamp - first_stamp) * rate) + 1
+    expected = round((last_stamp - start) * rate) + 1,  start = min(run_start, first_stamp)
 
-so a message lost anywhere between the first and the last one shows as ``missing``, and a
-silent stretch longer than 1.5 periods counts as one ``gap``. Stamps that do not advance
-count as ``repeated`` (duplicates or reordering).
+``run_start`` is the run's first stamp as the node that starts the run announces it
+(``vdc_ros_common.start``: 0 in lock-step, the first sample's stamp in real time), so a
+recorder that started late counts what it never saw (``missing_at_start``) instead of
+reporting nothing missing. Without an announcement (no plant or bridge in the graph) the
+count starts at the first stamp received. A message lost anywhere between the start and
+the last one shows as ``missing``, and a silent stretch longer than 1.5 periods counts as
+one ``gap``. Stamps that do not advance count as ``repeated`` (duplicates or reordering).
 """
 
 from __future__ import annotations
@@ -79,6 +83,7 @@ class TopicStats:
         first, last: lowest and highest stamp seen [ns].
         gaps: silent stretches longer than 1.5 periods [-].
         repeated: messages whose stamp did not advance [-].
+        start: the run's first stamp [ns] (``run_start``), or None if not announced.
     """
 
     rate: float | None = None
@@ -88,6 +93,7 @@ class TopicStats:
     last: int | None = None
     gaps: int = 0
     repeated: int = 0
+    start: int | None = None
 
     def add(self, data: bytes | memoryview) -> None:
         """Account one received message (its stamp only matters if the rate is known)."""
@@ -108,11 +114,31 @@ class TopicStats:
         self.last = stamp if self.last is None else max(self.last, stamp)
 
     @property
-    def expected(self) -> int | None:
-        """Messages the rate implies over [first, last] stamp, or None without a rate."""
-        if self.rate is None or self.first is None or self.last is None:
+    def origin(self) -> int | None:
+        """Where the count starts [ns]: the run's start, or the first stamp if earlier."""
+        if self.first is None:
             return None
-        return int(round((self.last - self.first) * self.rate / NS_PER_S)) + 1
+        return self.first if self.start is None else min(self.start, self.first)
+
+    @property
+    def expected(self) -> int | None:
+        """Messages the rate implies over [origin, last] stamp, or None without a rate."""
+        origin = self.origin
+        if self.rate is None or origin is None or self.last is None:
+            return None
+        return int(round((self.last - origin) * self.rate / NS_PER_S)) + 1
+
+    @property
+    def missing_at_start(self) -> int | None:
+        """Messages the rate implies before the first one received, or None without a rate.
+
+        Nonzero when the recording began after the run did (a recorder started late, or
+        subscribed late): those messages are not in the bag.
+        """
+        origin = self.origin
+        if self.rate is None or origin is None or self.first is None:
+            return None
+        return int(round((self.first - origin) * self.rate / NS_PER_S))
 
     @property
     def missing(self) -> int | None:
@@ -123,14 +149,16 @@ class TopicStats:
 
 def format_report(stats: Mapping[str, TopicStats]) -> str:
     """A markdown table of every topic's counts."""
-    lines = ['| topic | rate [Hz] | received | written | expected | missing | gaps | repeated |',
-             '|---|---|---|---|---|---|---|---|']
+    lines = ['| topic | rate [Hz] | received | written | expected | missing | gaps | repeated '
+             '| missing at start |',
+             '|---|---|---|---|---|---|---|---|---|']
     for topic, s in sorted(stats.items()):
         def cell(value: object) -> str:
             return '-' if value is None else str(value)
         lines.append(f'| {topic} | {cell(s.rate and f"{s.rate:g}")} | {s.received} | '
                      f'{s.written} | {cell(s.expected)} | {cell(s.missing)} | '
-                     f'{s.gaps if s.rate else "-"} | {s.repeated if s.rate else "-"} |')
+                     f'{s.gaps if s.rate else "-"} | {s.repeated if s.rate else "-"} | '
+                     f'{cell(s.missing_at_start)} |')
     return '\n'.join(lines)
 
 
@@ -138,5 +166,15 @@ def report_mapping(stats: Mapping[str, TopicStats]) -> dict[str, dict[str, objec
     """The counts as plain data (for YAML)."""
     return {topic: {'rate_hz': s.rate, 'received': s.received, 'written': s.written,
                     'expected': s.expected, 'missing': s.missing, 'gaps': s.gaps,
-                    'repeated': s.repeated}
+                    'repeated': s.repeated, 'run_start': s.start,
+                    'missing_at_start': s.missing_at_start}
             for topic, s in sorted(stats.items())}
+
+
+def late_start_text(topic: str, stats: TopicStats) -> str | None:
+    """The log line for a topic whose recording began after the run, or None."""
+    late = stats.missing_at_start
+    if not late or stats.first is None or stats.origin is None:
+        return None
+    return (f'{topic}: recording began {(stats.first - stats.origin) / NS_PER_S:.3f} s after '
+            f'the run started: its first {late} messages are missing from the bag')

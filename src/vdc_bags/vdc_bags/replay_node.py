@@ -31,11 +31,12 @@ from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from vdc_bags.recorder_node import message_class
+from vdc_common.ranges import NON_NEGATIVE
 from vdc_common.start_gate import StartGate
 from vdc_interfaces.msg import ValveCommand
 from vdc_ros_common import topics
 from vdc_ros_common.node_main import flush_publishers, run_node
-from vdc_ros_common.params import ParameterError, declare_tree
+from vdc_ros_common.params import ParameterError, RangedParameters, declare_tree
 from vdc_ros_common.timeutil import to_time
 
 DEFAULTS: dict[str, Any] = {
@@ -51,27 +52,27 @@ DEFAULTS: dict[str, Any] = {
 DESCRIPTIONS = {
     'bag': 'rosbag2 directory to replay [path]',
     'rate': 'playback speed factor; 0 = as fast as possible [-]',
-    'loop': 'start over at the end',
-    'topics': 'topics to replay (names as recorded); empty = all',
+    'loop': 'start over at the end [-]',
+    'topics': 'topics to replay (names as recorded); empty = all [topic]',
     'start_offset': 'skip this much of the bag [s]',
-    'publish_clock': 'publish the bag time on /clock when the bag has no /clock',
-    'wait_for_subscribers': 'subscribers each replayed topic needs before the start',
-    'pace_topic': 'open-loop re-run: send tick k after k messages on this topic',
+    'publish_clock': 'publish the bag time on /clock when the bag has no /clock [-]',
+    'wait_for_subscribers': 'subscribers each replayed topic needs before the start [-]',
+    'pace_topic': 'open-loop re-run: send tick k after k messages on this topic [topic]',
 }
+#: Valid ranges (``RangedParameters``).
+RANGES = {'rate': NON_NEGATIVE, 'start_offset': NON_NEGATIVE}
 
 
-class ReplayNode(Node):
+class ReplayNode(RangedParameters, Node):
     """Publishes a bag's messages with their recorded timing."""
 
     def __init__(self) -> None:
         super().__init__('replay')
-        values = declare_tree(self, DEFAULTS, DESCRIPTIONS)
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, ranges=RANGES)
+        for name, valid in RANGES.items():
+            valid.check(name, values[name], ParameterError)
         self.rate = float(values['rate'])
-        if self.rate < 0.0:
-            raise ParameterError(f'rate = {self.rate}: must be >= 0')
         offset = float(values['start_offset'])
-        if offset < 0.0:
-            raise ParameterError(f'start_offset = {offset}: must be >= 0')
         path = Path(str(values['bag']))
         if not (path / 'metadata.yaml').exists():
             raise ParameterError(f'bag = {str(path)!r}: not a rosbag2 directory')

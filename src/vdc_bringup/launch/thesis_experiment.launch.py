@@ -111,6 +111,6 @@ def generate_launch_description() -> LaunchDescription:
              output='screen',
              condition=IfCondition(PythonExpression(["'", target, "' == 'emulator'"]))),
     ])
-    # UDP only: a killed subscriber must not stall a publisher (README, fail-safes).
+    # UDP only: a killed subscriber must not stall a publisher (docs/faults.md).
     transports = SetEnvironmentVariable('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
     return LaunchDescription([*args, transports, nodes])

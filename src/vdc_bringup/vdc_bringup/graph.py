@@ -91,19 +91,38 @@ def node_command(node: str, params: dict[str, object] | None = None,
 
 @dataclass
 class Graph:
-    """Running node processes and where their output goes."""
+    """Running node processes and where their output goes.
+
+    With ``group`` true, every process of the graph joins one new process group (the first
+    one started leads it), apart from the caller's: ``signal_group`` then signals the whole
+    graph at once, as a terminal's Ctrl-C does. By default each process stays in the
+    caller's group.
+    """
 
     processes: dict[str, subprocess.Popen[bytes]] = field(default_factory=dict)
     logs: dict[str, Path] = field(default_factory=dict)
+    group: bool = False
+    pgid: int | None = None
 
     def start(self, name: str, cmd: list[str], log_dir: Path) -> None:
         """Start one process; stdout and stderr go to ``log_dir/<name>.log``."""
         log_dir.mkdir(parents=True, exist_ok=True)
         path = log_dir / f'{name}.log'
         handle = path.open('wb')
+        extra: dict[str, int] = {}
+        if self.group:
+            extra['process_group'] = 0 if self.pgid is None else self.pgid
         self.processes[name] = subprocess.Popen(cmd, stdout=handle, stderr=subprocess.STDOUT,
-                                                env=os.environ.copy())
+                                                env=os.environ.copy(), **extra)
+        if self.group and self.pgid is None:
+            self.pgid = self.processes[name].pid
         self.logs[name] = path
+
+    def signal_group(self, signum: int) -> None:
+        """Send ``signum`` to the graph's process group (``group`` true)."""
+        if self.pgid is None:
+            raise GraphError('signal_group needs a graph started with group=True')
+        os.killpg(self.pgid, signum)
 
     def wait(self, name: str, timeout: float,
              progress: Callable[[str], None] | None = None) -> int:
@@ -156,7 +175,12 @@ def required_subscribers(record: bool) -> list[str]:
     the trajectory's own subscription and the recorder's: if tick 0's clock went out before
     the trajectory's subscription matched, reference 0 would never come and the lock-step
     run would wait forever. Without the recorder (``record`` false) nothing waits for it.
-    The launch file derives its list here too (``launch_required_subscribers``).
+    The launch file derives its list here too (``launch_required_subscribers``), and
+    ``config/plant.yaml`` / ``bridge.yaml`` state ``required_subscribers(False)`` (tested).
+    These counts come on top of what the plant always waits for (the controller and the
+    trajectory, by their endpoints: ``vdc_common.start_gate.LOCKSTEP_ROLES``); for the
+    plant's own topics (encoder, pressures, /clock) they count subscriptions matched with
+    its publishers, so the recorder's subscriptions are matched before tick 0 goes out.
     """
     extra = 1 if record else 0
     return [f'encoder={1 + extra}', f'pressures={1 + extra}', f'valve_command={1 + extra}',
@@ -189,9 +213,13 @@ def launch_required_subscribers(record: str) -> list[str]:
 
 def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
                    controller_params: dict[str, object] | None = None,
-                   plant_params: dict[str, object] | None = None) -> Graph:
-    """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode."""
-    graph = Graph()
+                   plant_params: dict[str, object] | None = None,
+                   group: bool = False) -> Graph:
+    """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode.
+
+    ``group``: the graph's processes in a process group of their own (``Graph``).
+    """
+    graph = Graph(group=group)
     mode = Mode.LOCKSTEP
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)},
@@ -208,9 +236,10 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
     return graph
 
 
-def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None) -> Graph:
+def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
+                   group: bool = False) -> Graph:
     """Start the graph on the wall clock (1 kHz plant timer), recorder first if ``bag``."""
-    graph = Graph()
+    graph = Graph(group=group)
     mode = Mode.REALTIME
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)}), log_dir)
@@ -236,14 +265,15 @@ def emulator_command(mode: Mode | str, duration: float, bridge_port: int = 47001
 
 def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                  mode: Mode | str = Mode.LOCKSTEP, loss: float = 0.0,
-                 ports: tuple[int, int] = (47001, 47002), controller: bool = True) -> Graph:
+                 ports: tuple[int, int] = (47001, 47002), controller: bool = True,
+                 group: bool = False) -> Graph:
     """The graph with the hardware bridge and the target emulator in place of the plant.
 
     Lock-step: the emulator runs ``duration`` of simulated time and exits (wait for
     ``emulator``); the bridge publishes /clock. Real time: the emulator runs ``duration``
-    seconds of wall time.
+    seconds of wall time. ``group``: one process group of their own (``Graph``).
     """
-    graph = Graph()
+    graph = Graph(group=group)
     mode = Mode.parse(mode)
     lockstep = mode is Mode.LOCKSTEP
     if bag is not None:

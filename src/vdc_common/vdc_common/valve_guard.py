@@ -28,6 +28,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum, IntFlag
+from typing import ClassVar
+
+from vdc_common.ranges import POSITIVE, Range, check_fields
 
 
 class SafetyError(ValueError):
@@ -66,18 +69,17 @@ class SafetyLimits:
     supply_pressure_max: float = 2.2e7
     angle_min: float = -0.52359878
     angle_max: float = 1.04719755
+    #: Valid range of each field with one of its own (``validate`` and the nodes'
+    #: descriptors); the angle limits need only min < max.
+    RANGES: ClassVar[dict[str, Range]] = {
+        'command_timeout': Range(0.0, 1.0, lo_open=True, unit='s'),
+        'voltage_limit': Range(0.0, 10.0, lo_open=True, unit='V',
+                               note='the 4WRPEH input range'),
+        'supply_pressure_max': POSITIVE}
 
     def validate(self) -> SafetyLimits:
         """Raise SafetyError naming the first invalid limit and its range."""
-        if not (math.isfinite(self.command_timeout) and 0.0 < self.command_timeout <= 1.0):
-            raise SafetyError(f'safety.command_timeout = {self.command_timeout!r}: must lie '
-                              'in (0, 1] s')
-        if not (math.isfinite(self.voltage_limit) and 0.0 < self.voltage_limit <= 10.0):
-            raise SafetyError(f'safety.voltage_limit = {self.voltage_limit!r}: must lie in '
-                              '(0, 10] V (the 4WRPEH input range)')
-        if not (math.isfinite(self.supply_pressure_max) and self.supply_pressure_max > 0.0):
-            raise SafetyError(f'safety.supply_pressure_max = {self.supply_pressure_max!r}: '
-                              'must be finite and > 0')
+        check_fields(self, self.RANGES, 'safety.', SafetyError)
         if not (math.isfinite(self.angle_min) and math.isfinite(self.angle_max)
                 and self.angle_min < self.angle_max):
             raise SafetyError(f'safety.angle_min = {self.angle_min!r}, safety.angle_max = '

@@ -45,7 +45,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
 from vdc_common.units import DEG
 from vdc_controller.errors import ControllerError
 from vdc_controller.projection import check_bounds, clip
@@ -90,6 +92,12 @@ class BacklashInverseGains:
     k_ag: float = 0.5
     error_filter_time_constant: float = 0.5
     adapt: bool = True
+    #: Valid range of each scalar field, and of each ``gamma`` entry (``validate`` and the
+    #: node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        'm_min': POSITIVE, 'm_max': POSITIVE, 'c_r_max': POSITIVE, 'c_l_max': POSITIVE,
+        'k_ag': POSITIVE, 'error_filter_time_constant': POSITIVE}
+    GAMMA: ClassVar[Range] = Range(0.0, 2.0, lo_open=True, hi_open=True)
 
     @property
     def lower(self) -> tuple[float, float, float]:
@@ -103,18 +111,13 @@ class BacklashInverseGains:
 
     def validate(self) -> BacklashInverseGains:
         """Raise ControllerError naming the first invalid setting and its range."""
-        for name in ('m_min', 'm_max', 'c_r_max', 'c_l_max', 'k_ag',
-                     'error_filter_time_constant'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ControllerError(f'bsi.{name} = {value!r}: must be finite and > 0')
+        check_fields(self, self.RANGES, 'bsi.', ControllerError)
         if self.m_min > self.m_max:
             raise ControllerError('bsi.m_min must not exceed bsi.m_max')
         if len(self.gamma) != 3 or len(self.theta_b0) != 3:
             raise ControllerError('bsi.gamma and bsi.theta_b0 need three entries')
         for i, omega in enumerate(self.gamma):
-            if not 0.0 < omega < 2.0:
-                raise ControllerError(f'bsi.gamma[{i}] = {omega!r}: must lie in (0, 2)')
+            self.GAMMA.check(f'bsi.gamma[{i}]', omega, ControllerError)
         bounds = zip(self.theta_b0, self.lower, self.upper, strict=True)
         for i, (init, lo, hi) in enumerate(bounds):
             check_bounds(f'bsi.theta_b0[{i}]', init, lo, hi)
@@ -247,22 +250,22 @@ class MotionBacklashGains:
     max_rate: float = 0.5
     torque_hysteresis: float = 5.0
     adapt: bool = True
+    #: Valid range of each scalar field, and of each ``gamma`` entry (``validate`` and the
+    #: node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        'c_max': POSITIVE, 'k_ag': POSITIVE, 'error_filter_time_constant': POSITIVE,
+        'max_rate': POSITIVE, 'torque_hysteresis': NON_NEGATIVE}
+    GAMMA: ClassVar[Range] = Range(0.0, 2.0, lo_open=True, hi_open=True)
 
     def validate(self) -> MotionBacklashGains:
         """Raise ControllerError naming an invalid setting and its range."""
-        for name in ('c_max', 'k_ag', 'error_filter_time_constant', 'max_rate'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ControllerError(f'motion_bsi.{name} = {value!r}: must be > 0')
-        if not (math.isfinite(self.torque_hysteresis) and self.torque_hysteresis >= 0.0):
-            raise ControllerError('motion_bsi.torque_hysteresis must be >= 0')
+        check_fields(self, self.RANGES, 'motion_bsi.', ControllerError)
         check_bounds('motion_bsi.c_r0', self.c_r0, 0.0, self.c_max)
         check_bounds('motion_bsi.c_l0', self.c_l0, -self.c_max, 0.0)
         if len(self.gamma) != 2:
             raise ControllerError('motion_bsi.gamma needs two entries')
         for i, omega in enumerate(self.gamma):
-            if not 0.0 < omega < 2.0:
-                raise ControllerError(f'motion_bsi.gamma[{i}] = {omega!r}: must lie in (0, 2)')
+            self.GAMMA.check(f'motion_bsi.gamma[{i}]', omega, ControllerError)
         return self
 
 

@@ -12,6 +12,8 @@ register further laws. The node knows no law: it calls the ``ControlLaw`` contra
 
 * ``lockstep``: the samples and the reference carry the tick's stamp; once all three of a
   tick are in, the law runs for one period T and the command goes out with the same stamp.
+  A tick already answered that comes again (the plant re-sends a tick left unanswered)
+  gets the same command again; the law does not run twice.
 * ``realtime``: each encoder message triggers the law with the latest pressures and
   reference; the status reports the measured period, its jitter and the latency from
   receiving the encoder message to publishing the command (wall clock). In lock-step the
@@ -49,6 +51,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from vdc_common.modes import Mode
+from vdc_common.param_files import parameter_sources
 from vdc_common.units import NS_PER_S
 from vdc_controller import presets, registry
 from vdc_controller.law import LawOutput
@@ -60,6 +63,7 @@ from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
 from vdc_ros_common.params import (
     ParameterError,
+    RangedParameters,
     declare_common,
     declare_tree,
     validate_changes,
@@ -71,8 +75,14 @@ NAN = math.nan
 PLUGIN_DESCRIPTION = ('modules to import before the law is looked up; each registers laws '
                       '(vdc_controller.registry.register) [-]')
 DESCRIPTIONS = {
-    'law': 'registered law (vdc_controller.registry)',
-    'bsi_placement': 'backlash inverse placement for vdc_bsi/vdc_adaptive: valve | motion',
+    'law': 'registered law (vdc_controller.registry) [-]',
+    'bsi_placement': 'backlash inverse placement for vdc_bsi/vdc_adaptive: valve | motion [-]',
+    'vdc.force_rate_source': 'what f_pr_dot is the Harrison-Stoten derivative of: '
+                             'required | reference [-]',
+    'bsi.adapt': 'update theta_b online [-]',
+    'motion_bsi.adapt': 'update the gap estimates online [-]',
+    'adaptation.rho': 'P-function update gain per estimate, in Estimates order '
+                      '[unit^2/(unit s)]',
     'supervisor.stale_timeout': 'encoder/pressures older than this -> 0 V [s]',
     'supervisor.check_period': 'how often the age of the inputs is checked [s]',
     'supervisor.angle_min': 'soft limit: lower angles are flagged [rad]',
@@ -83,7 +93,7 @@ DESCRIPTIONS = {
 READ_ONLY = ('law', 'bsi_placement')
 
 
-class ControllerNode(Node):
+class ControllerNode(RangedParameters, Node):
     """Runs one control law of the registry on the sensor topics."""
 
     def __init__(self) -> None:
@@ -93,7 +103,8 @@ class ControllerNode(Node):
         descriptions = {**DESCRIPTIONS,
                         'law': f'{DESCRIPTIONS["law"]}: {" | ".join(registry.names())}'}
         self.values = declare_tree(self, presets.default_parameters(), descriptions,
-                                   read_only=READ_ONLY)
+                                   ranges=presets.parameter_ranges(), read_only=READ_ONLY,
+                                   sources=parameter_sources('controller.yaml'))
         self.law = str(self.values['law'])
         self.spec = registry.get(self.law)
         self.period_ns = period_ns(self.period)
@@ -118,6 +129,7 @@ class ControllerNode(Node):
         self.latest_pressures: ChamberPressures | None = None
         self.latest_reference: Reference | None = None
         self.tick = 0
+        self.last_answer: ValveCommand | None = None  # lock-step: the last tick's command
         self.held_periods = 0
         self.range_flags = Fault.NONE
         self.last_wall: float | None = None
@@ -167,9 +179,22 @@ class ControllerNode(Node):
         self.supervisor.config = supervisor
 
     # --------------------------------------------------------------- callbacks
+    def answered_before(self, stamp: Time) -> bool:
+        """Lock-step: ``stamp`` belongs to a tick already answered (a re-sent tick)."""
+        return self.mode == Mode.LOCKSTEP and to_ns(stamp) < self.tick * self.period_ns
+
     def on_encoder(self, msg: Encoder) -> None:
-        """Lock-step: buffer by stamp. Real-time: run the law now (0 V for a bad sample)."""
+        """Lock-step: buffer by stamp. Real-time: run the law now (0 V for a bad sample).
+
+        Lock-step, a tick already answered (the plant re-sent it, so it may not have got the
+        answer): the same command again, the law does not run twice.
+        """
         received = time.monotonic()
+        if self.answered_before(msg.header.stamp):
+            last = self.last_answer
+            if last is not None and last.header.stamp == msg.header.stamp:
+                self.command_pub.publish(last)
+            return
         valid = self.supervisor.accept('encoder', (msg.angle,), self.now())
         if self.mode == Mode.LOCKSTEP:
             self.encoders[to_ns(msg.header.stamp)] = msg
@@ -187,6 +212,8 @@ class ControllerNode(Node):
 
     def on_pressures(self, msg: ChamberPressures) -> None:
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
+        if self.answered_before(msg.header.stamp):
+            return  # a re-sent tick: answered already
         valid = self.supervisor.accept(
             'pressures', (msg.supply, msg.chamber_a, msg.chamber_b), self.now())
         if self.mode == Mode.LOCKSTEP:
@@ -197,6 +224,8 @@ class ControllerNode(Node):
 
     def on_reference(self, msg: Reference) -> None:
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
+        if self.answered_before(msg.header.stamp):
+            return  # a re-sent tick: answered already
         valid = self.supervisor.accept(
             'reference', (msg.angle, msg.velocity, msg.acceleration), self.now())
         if self.mode == Mode.LOCKSTEP:
@@ -255,7 +284,7 @@ class ControllerNode(Node):
                               pressures.supply)
         ref = LawReference(reference.angle, reference.velocity, reference.acceleration)
         if not inputs_finite(ref, sample):
-            self.hold(encoder.header.stamp, Fault.NONFINITE_INPUT)
+            self.last_answer = self.hold(encoder.header.stamp, Fault.NONFINITE_INPUT)
             self.tick += 1
             return
         if self.supervisor.release(to_ns(encoder.header.stamp) / NS_PER_S):
@@ -264,6 +293,7 @@ class ControllerNode(Node):
         command = ValveCommand(voltage=out.u)
         command.header.stamp = encoder.header.stamp
         self.command_pub.publish(command)
+        self.last_answer = command
         if self.mode == Mode.LOCKSTEP:
             # Simulated time: one period per tick, computed within it. Wall-clock figures
             # here would make two identical runs record different bags.
@@ -287,8 +317,8 @@ class ControllerNode(Node):
             self.diagnostics.publish(diagnostics.WARN if flags else diagnostics.OK, text,
                                      self.counters(flags))
 
-    def hold(self, stamp: Time, flags: Fault) -> None:
-        """A period without the law: 0 V to the valve and a status saying why."""
+    def hold(self, stamp: Time, flags: Fault) -> ValveCommand:
+        """A period without the law: 0 V to the valve and a status saying why (returned)."""
         command = ValveCommand(voltage=0.0)
         command.header.stamp = stamp
         self.command_pub.publish(command)
@@ -299,6 +329,7 @@ class ControllerNode(Node):
         msg.law_held = True
         self.status_pub.publish(msg)
         self.held_periods += 1
+        return command
 
     def status(self, stamp: Time, ref: LawReference, sample: SensorSample, out: LawOutput,
                period: float, latency: float) -> ControllerStatus:

@@ -23,7 +23,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
 from vdc_controller.errors import ControllerError
 from vdc_controller.law import TermSpec
 from vdc_controller.signal import HarrisonStotenDerivative
@@ -45,15 +47,13 @@ class PidGains:
     ki: float
     kd: float
     u_max: float = 10.0
+    #: Valid range of each field (``validate`` and the node's parameter descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'kp': NON_NEGATIVE, 'ki': NON_NEGATIVE,
+                                          'kd': NON_NEGATIVE, 'u_max': POSITIVE}
 
     def validate(self) -> PidGains:
         """Raise ControllerError for a negative or non-finite gain."""
-        for name in ('kp', 'ki', 'kd'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ControllerError(f'pid.{name} = {value!r}: must be finite and >= 0')
-        if not (math.isfinite(self.u_max) and self.u_max > 0.0):
-            raise ControllerError(f'pid.u_max = {self.u_max!r}: must be finite and > 0')
+        check_fields(self, self.RANGES, 'pid.', ControllerError)
         return self
 
     @classmethod

@@ -9,14 +9,14 @@ parameter), each with its ``configure`` function here:
 * ``vdc_bsi``: ``vdc`` plus the adaptive backlash inverse. ``bsi.placement`` chooses the
   thesis's valve-signal placement (``valve``, Appendix C/D, with Table 4.1's lambda = 0.6)
   or the motion placement (``motion``, the default, which compensates the physical
-  backlash better: see the README's comparison).
+  backlash better: see docs/results.md, against the rig).
 * ``vdc_adaptive``: ``vdc_bsi`` plus the P-function parameter adaptation of chapter 3.
 
 Units. Everything here is SI. Table 4.1's PID gains are read as V per degree (see
 ``pid.py``); k_x = 2e-2 [m], k_fp = 6e-8 [m^2/(N s)] and lambda [1/s] fit the SI derivation
 of ``vdc.py`` as printed: k_fp beta = 72 1/s is a plausible pressure-loop bandwidth.
 The VDC velocity gain k_v is not in Table 4.1 (the thesis lists no K_B gains); it is an
-estimate, retuned on the model as described in the README.
+estimate, retuned on the model as described in docs/derivations.md (tuning notes).
 
 Flat parameters use ROS's dotted names, e.g. ``pid.kp``, ``vdc.lam``, ``bsi.gamma``; a
 nested YAML mapping ``{'pid': {'kp': 1.0}}`` flattens to them (``flatten``).
@@ -29,6 +29,7 @@ from collections.abc import Mapping
 from enum import Enum
 from typing import Any, Literal, TypeVar, get_args
 
+from vdc_common.ranges import Range
 from vdc_common.units import DEG
 from vdc_controller.backlash import BacklashInverseGains, MotionBacklashGains
 from vdc_controller.errors import ControllerError
@@ -78,6 +79,18 @@ def default_parameters() -> dict[str, Any]:
             if isinstance(value, Enum):
                 value = value.value
             out[f'{section}.{f.name}'] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def parameter_ranges() -> dict[str, Range]:
+    """The valid range of every flat numeric parameter with one: its section's ``RANGES``.
+
+    ``valve_bsi_lambda`` replaces ``vdc.lam`` (valve placement), so it has lam's range.
+    """
+    out: dict[str, Range] = {'valve_bsi_lambda': VdcGains.RANGES['lam']}
+    for section, obj in default_sections().items():
+        for name, valid in getattr(type(obj), 'RANGES', {}).items():
+            out[f'{section}.{name}'] = valid
     return out
 
 

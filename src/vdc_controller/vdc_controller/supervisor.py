@@ -27,7 +27,9 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import IntFlag
+from typing import ClassVar
 
+from vdc_common.ranges import Range, check_fields
 from vdc_controller.errors import ControllerError
 from vdc_controller.types import Sample, all_finite
 
@@ -68,13 +70,14 @@ class SupervisorConfig:
     angle_max: float = 1.04719755
     pressure_min: float = -1.0e5
     pressure_max: float = 2.5e7
+    #: Valid range of each field with one of its own (``validate`` and the node's
+    #: descriptors); the limits need only min < max.
+    RANGES: ClassVar[dict[str, Range]] = dict.fromkeys(
+        ('stale_timeout', 'check_period'), Range(0.0, 1.0, lo_open=True, unit='s'))
 
     def validate(self) -> SupervisorConfig:
         """Raise ControllerError naming the first invalid value and its range."""
-        for name in ('stale_timeout', 'check_period'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 < value <= 1.0):
-                raise ControllerError(f'supervisor.{name} = {value!r}: must lie in (0, 1] s')
+        check_fields(self, self.RANGES, 'supervisor.', ControllerError)
         if not self.check_period <= self.stale_timeout:
             raise ControllerError(
                 f'supervisor.check_period = {self.check_period!r}: must not exceed '

@@ -34,7 +34,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
 from vdc_controller.errors import ControllerError
 
 
@@ -76,18 +78,16 @@ class ValveModel:
     transmission_ratio: float = 0.010535
     min_gain: float = 1.0e-7
     voltage_limit: float = 10.0
+    #: Valid range of each field (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        **dict.fromkeys(('c_p1', 'c_n1', 'c_p2', 'c_n2', 'area_a', 'area_b', 'dead_volume_a',
+                         'dead_volume_b', 'transmission_ratio', 'min_gain', 'voltage_limit'),
+                        POSITIVE),
+        'tank_pressure': NON_NEGATIVE, 'laminar_pressure': NON_NEGATIVE}
 
     def validate(self) -> ValveModel:
         """Raise ControllerError naming the first non-positive field."""
-        for name in ('c_p1', 'c_n1', 'c_p2', 'c_n2', 'area_a', 'area_b', 'dead_volume_a',
-                     'dead_volume_b', 'transmission_ratio', 'min_gain', 'voltage_limit'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ControllerError(f'{name} = {value!r}: must be finite and > 0')
-        for name in ('tank_pressure', 'laminar_pressure'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ControllerError(f'{name} = {value!r}: must be finite and >= 0')
+        check_fields(self, self.RANGES, '', ControllerError)
         return self
 
     def chamber_lengths(self, phi: float) -> tuple[float, float]:

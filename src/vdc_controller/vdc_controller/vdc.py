@@ -61,8 +61,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
+from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
 from vdc_common.units import RAD2DEG
 from vdc_controller import valve_inverse
 from vdc_controller.backlash import (
@@ -73,7 +74,7 @@ from vdc_controller.backlash import (
 )
 from vdc_controller.errors import ControllerError
 from vdc_controller.law import TermSpec
-from vdc_controller.projection import check_bounds, clip, projected_step
+from vdc_controller.projection import clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
 from vdc_controller.types import Reference, Sample, inputs_finite
 from vdc_controller.valve_inverse import ValveModel
@@ -160,7 +161,7 @@ class VdcGains:
         force_rate_source: what the Harrison-Stoten derivative f_pr_dot is taken of:
             'required' differentiates f_pr itself (the thesis's wording); 'reference'
             differentiates f_pr evaluated on the reference (theta_d, w_d, alpha_d), which
-            carries no encoder noise (see the README's tuning notes).
+            carries no encoder noise (see docs/derivations.md, tuning notes).
     """
 
     lam: float = 5.0
@@ -170,19 +171,14 @@ class VdcGains:
     gma_sigma: float = 0.6
     u_max: float = 10.0
     force_rate_source: ForceRateSource = ForceRateSource.REFERENCE
+    #: Valid range of each numeric field (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        'lam': POSITIVE, 'k_fp': POSITIVE, 'u_max': POSITIVE, 'k_v': NON_NEGATIVE,
+        'k_x': NON_NEGATIVE, 'gma_sigma': Range(0.0, 1.0, lo_open=True, finite_word=False)}
 
     def validate(self) -> VdcGains:
         """Raise ControllerError naming an invalid gain and its range."""
-        for name in ('lam', 'k_fp', 'u_max'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ControllerError(f'vdc.{name} = {value!r}: must be finite and > 0')
-        for name in ('k_v', 'k_x'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ControllerError(f'vdc.{name} = {value!r}: must be finite and >= 0')
-        if not 0.0 < self.gma_sigma <= 1.0:
-            raise ControllerError(f'vdc.gma_sigma = {self.gma_sigma!r}: must lie in (0, 1]')
+        check_fields(self, self.RANGES, 'vdc.', ControllerError)
         if self.force_rate_source not in FORCE_RATE_SOURCES:
             raise ControllerError(f'vdc.force_rate_source = {self.force_rate_source!r}: '
                                   f'must be one of {FORCE_RATE_SOURCES}')
@@ -212,17 +208,14 @@ class VdcModel:
     friction_velocity: float = 2.0e-3
     inv_bulk_modulus: float = 1.0 / 1.2e9
     valve: ValveModel = field(default_factory=ValveModel)
+    #: Valid range of each numeric field (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        'inertia': POSITIVE, 'friction_velocity': POSITIVE, 'inv_bulk_modulus': POSITIVE,
+        'gravity_moment': NON_NEGATIVE, 'coulomb': NON_NEGATIVE, 'viscous': NON_NEGATIVE}
 
     def validate(self) -> VdcModel:
         """Raise ControllerError for a non-physical value."""
-        for name in ('inertia', 'friction_velocity', 'inv_bulk_modulus'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ControllerError(f'model.{name} = {value!r}: must be finite and > 0')
-        for name in ('gravity_moment', 'coulomb', 'viscous'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ControllerError(f'model.{name} = {value!r}: must be finite and >= 0')
+        check_fields(self, self.RANGES, 'model.', ControllerError)
         self.valve.validate()
         return self
 
@@ -249,6 +242,9 @@ class VdcAdaptation:
     rho: tuple[float, ...] = (2.0e3, 1.0e4, 2.0e2, 1.0e4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     lower_ratio: float = 0.5
     upper_ratio: float = 1.5
+    #: Valid range of each numeric field (``validate`` and the node's descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {'lower_ratio': Range(0.0, 1.0),
+                                          'upper_ratio': Range(1.0)}
 
     def validate(self) -> VdcAdaptation:
         """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
@@ -257,9 +253,8 @@ class VdcAdaptation:
         for name, rho in zip(ESTIMATE_NAMES, self.rho, strict=False):
             if not (math.isfinite(rho) and rho >= 0.0):
                 raise ControllerError(f'adaptation.rho[{name}] = {rho!r}: must be >= 0')
-        check_bounds('adaptation nominal (ratio 1)', 1.0, self.lower_ratio, self.upper_ratio)
-        if self.lower_ratio < 0.0:
-            raise ControllerError('adaptation.lower_ratio must be >= 0')
+        # The bounds keep the nominal (ratio 1) inside: lower in [0, 1], upper >= 1.
+        check_fields(self, self.RANGES, 'adaptation.', ControllerError)
         return self
 
 

@@ -18,7 +18,6 @@ overriding earlier ones.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Any
 
@@ -26,27 +25,13 @@ import yaml
 
 from hydraulic_plant_sim import PlantParams
 from trajectory_gen import Profile, make_profile
+from vdc_common import param_files
 from vdc_controller.presets import flatten
 
 REPO_ROOT = Path(__file__).resolve().parents[3]
 
 
-def _config_dir() -> Path:
-    """``$VDC_CONFIG_DIR``, else the source tree's ``config/``, else the installed share."""
-    if 'VDC_CONFIG_DIR' in os.environ:
-        return Path(os.environ['VDC_CONFIG_DIR'])
-    source = REPO_ROOT / 'config'
-    if (source / 'plant.yaml').exists():
-        return source
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        return Path(get_package_share_directory('vdc_bringup')) / 'config'
-    except (ImportError, LookupError, OSError):
-        return source
-
-
-CONFIG_DIR = _config_dir()
+CONFIG_DIR = param_files.CONFIG_DIR
 #: The parameter file every node gets first.
 COMMON_FILE = 'common.yaml'
 #: Names of the graph-wide parameters of ``common.yaml`` (declared by every node through
@@ -183,3 +168,4 @@ def reference_profile(path: Path | str | None = None) -> Profile:
     params = {k[len(prefix):]: (tuple(v) if isinstance(v, list) else v)
               for k, v in flat.items() if k.startswith(prefix)}
     return make_profile(str(kind), **params)
+

@@ -29,9 +29,13 @@ Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.
 declared through ``vdc_ros_common.params.declare_common``; in front of the rig the bridge
 runs ``mode:=realtime``): ``realtime`` stamps samples with the node clock and forwards each
 command at once; ``lockstep`` follows a lock-step target: sample k becomes ``/clock`` = k T
-and samples stamped k T once ``required_subscribers`` have been in the graph for 0.5 s
-(``vdc_common.start_gate.StartGate``), and the command stamped k T is sent as the answer to
-sample k (again if the target re-sends the sample).
+and samples stamped k T once the controller, the trajectory and ``required_subscribers``
+have been in the graph for 0.5 s (``vdc_common.start_gate.StartGate``, as the plant's; the
+log says once a second what it still waits for), and the command stamped k T is sent as
+the answer to sample k (again if the target re-sends the sample). A sample the graph
+leaves unanswered for 1 s while the target re-sends it is published again, the same
+messages (``start_gate.Resend``). ``run_start`` (latched) announces the first published
+sample's stamp.
 
 Run: ``ros2 run vdc_hardware_bridge hardware_bridge --ros-args --params-file
 config/bridge.yaml --params-file config/common.yaml -p mode:=realtime`` (common.yaml after
@@ -48,13 +52,16 @@ import threading
 import time
 from typing import Any
 
+from builtin_interfaces.msg import Time as TimeMsg
 from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_srvs.srv import Trigger
 
 from vdc_common.modes import Mode
-from vdc_common.start_gate import StartGate
+from vdc_common.param_files import parameter_sources
+from vdc_common.ranges import Range
+from vdc_common.start_gate import Resend
 from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import (
@@ -71,7 +78,14 @@ from vdc_hardware_bridge.protocol import (
 from vdc_interfaces.msg import BridgeStatus, ChamberPressures, Encoder, ValveCommand
 from vdc_ros_common import diagnostics, topics
 from vdc_ros_common.node_main import run_node
-from vdc_ros_common.params import ParameterError, declare_common, declare_tree, parse_required
+from vdc_ros_common.params import (
+    ParameterError,
+    RangedParameters,
+    declare_common,
+    declare_tree,
+    parse_required,
+)
+from vdc_ros_common.start import RUN_START, RUN_START_QOS, NodeGraph, lockstep_gate
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 DEFAULTS: dict[str, Any] = {
@@ -80,19 +94,21 @@ DEFAULTS: dict[str, Any] = {
     'local_port': 47001,
     'late_after': 0.005,
     'autostart': True,
-    'required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1'],
+    'required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1',
+                             'controller_status=0', '/clock=3'],
     **{f'calibration.{f.name}': getattr(Calibration(), f.name)
        for f in dataclasses.fields(Calibration)},
     **{f'safety.{f.name}': getattr(SafetyLimits(), f.name)
        for f in dataclasses.fields(SafetyLimits)},
 }
 DESCRIPTIONS = {
-    'target_host': 'address of the I/O target',
-    'target_port': 'UDP port the target receives commands on',
-    'local_port': 'UDP port the bridge receives samples on',
+    'target_host': 'address of the I/O target [host]',
+    'target_port': 'UDP port the target receives commands on [-]',
+    'local_port': 'UDP port the bridge receives samples on [-]',
     'late_after': 'a datagram slower than the fastest seen by this much is late [s]',
-    'autostart': 'configure and activate at start-up (false: a lifecycle manager does)',
-    'required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0',
+    'autostart': 'configure and activate at start-up (false: a lifecycle manager does) [-]',
+    'required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0 '
+                            '[topic=count]',
     'calibration.counts_per_rev': 'encoder counts per revolution [-]',
     'calibration.zero_offset': 'encoder count at theta = 0 [-]',
     'safety.command_timeout': 'dead-man: oldest valid command applied [s]',
@@ -104,26 +120,30 @@ DESCRIPTIONS = {
 for _name in ('supply', 'a', 'b'):
     DESCRIPTIONS[f'calibration.{_name}_scale'] = f'{_name} transmitter gain [Pa per ADC count]'
     DESCRIPTIONS[f'calibration.{_name}_offset'] = f'{_name} transmitter offset [Pa]'
+PORT = Range(1, 65535)
+#: Valid ranges (``RangedParameters``): the node's own, the calibration's and the limits'.
+RANGES = {'target_port': PORT, 'local_port': PORT,
+          'late_after': Range(0.0, 1.0, lo_open=True, unit='s'),
+          **{f'calibration.{k}': v for k, v in Calibration.RANGES.items()},
+          **{f'safety.{k}': v for k, v in SafetyLimits.RANGES.items()}}
 DEADMAN_CHECK = 0.002  # [s]
 SWITCH_INTERVAL = 2e-4  # [s] GIL hand-over between the receiver thread and the executor
 RECEIVE_BUFFER = 1 << 20  # [bytes] UDP receive buffer (Linux caps it at rmem_max)
 
 
-class BridgeNode(LifecycleNode):
+class BridgeNode(RangedParameters, LifecycleNode):
     """Encoder/pressure samples in, valve commands out, over UDP."""
 
     def __init__(self) -> None:
         super().__init__('hardware_bridge')
         self.mode, self.period = declare_common(self)
-        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, read_only=list(DEFAULTS))
-        for name in ('target_port', 'local_port'):
-            if not 1 <= int(values[name]) <= 65535:
-                raise ParameterError(f'{name} = {values[name]}: must lie in [1, 65535]')
+        values = declare_tree(self, DEFAULTS, DESCRIPTIONS, ranges=RANGES,
+                              read_only=list(DEFAULTS), sources=parameter_sources('bridge.yaml'))
+        for name in ('target_port', 'local_port', 'late_after'):
+            RANGES[name].check(name, values[name], ParameterError)
         self.target = (str(values['target_host']), int(values['target_port']))
         self.local_port = int(values['local_port'])
         late_after = float(values['late_after'])
-        if not 0.0 < late_after <= 1.0:
-            raise ParameterError(f'late_after = {late_after}: must lie in (0, 1] s')
         self.calibration = Calibration.from_mapping(
             {k.split('.', 1)[1]: v for k, v in values.items() if k.startswith('calibration.')})
         self.limits = SafetyLimits(**{k.split('.', 1)[1]: float(v) for k, v in values.items()
@@ -145,7 +165,12 @@ class BridgeNode(LifecycleNode):
         self.last_supply = 0.0
         self.link_delay = 0.0
         self.ready = self.mode is Mode.REALTIME
-        self.gate = StartGate()
+        self.gate = lockstep_gate(self.required)
+        self.graph_view: NodeGraph | None = None  # once configured (its endpoints exist)
+        self.resend = Resend()
+        self.published: tuple[Any, Any, Any] | None = None  # lock-step: for a re-send
+        self.run_start_pub: Any = None
+        self.run_started = False
         self.pending: Sample | None = None  # lock-step: sample waiting for the graph
         self.published_seq: int | None = None
         self.answers: dict[int, bytes] = {}  # lock-step: command datagram per sample seq
@@ -195,6 +220,11 @@ class BridgeNode(LifecycleNode):
         self.command_sub = self.create_subscription(
             ValveCommand, topics.VALVE_COMMAND, self.on_command,
             topics.subscription_qos(self.mode))
+        self.run_start_pub = self.create_publisher(TimeMsg, RUN_START, RUN_START_QOS)
+        self.run_started = False
+        self.graph_view = NodeGraph(
+            self, {topics.ENCODER: self.encoder_pub, topics.PRESSURES: self.pressure_pub,
+                   '/clock': self.clock_pub}, {topics.VALVE_COMMAND: self.command_sub})
         self.receiving = True
         self.receiver = threading.Thread(target=self.receive_loop, daemon=True)
         self.receiver.start()
@@ -238,7 +268,8 @@ class BridgeNode(LifecycleNode):
         if self.sock is not None:
             self.sock.close()
             self.sock = None
-        for attr in ('encoder_pub', 'pressure_pub', 'clock_pub'):
+        self.graph_view = None
+        for attr in ('encoder_pub', 'pressure_pub', 'clock_pub', 'run_start_pub'):
             pub = getattr(self, attr)
             if pub is not None:
                 self.destroy_publisher(pub)
@@ -280,7 +311,14 @@ class BridgeNode(LifecycleNode):
                 continue
             except OSError:
                 return
-            self.on_datagram(data, time.monotonic())
+            try:
+                self.on_datagram(data, time.monotonic())
+            except Exception:
+                # Ctrl-C or SIGTERM shut the context down (rclpy's handler) before close()
+                # stopped this thread: publishing then fails, and the run is over.
+                if self.context.ok():
+                    raise
+                return
 
     def on_datagram(self, data: bytes, received: float) -> None:
         """Check a datagram and publish its sample (or count why not)."""
@@ -298,6 +336,8 @@ class BridgeNode(LifecycleNode):
             answer = self.answers.get(h.seq)  # our command was lost: send it again
             if answer is not None and self.sock is not None:
                 self.sock.sendto(answer, self.target)
+            elif answer is None and self.resend.due(received):
+                self.republish()  # the graph has not answered: the sample again
             return
         restarts = self.filter.restarts
         with self.lock:
@@ -338,18 +378,41 @@ class BridgeNode(LifecycleNode):
         """Encoder and pressure messages of one sample (and /clock in lock-step)."""
         if self.encoder_pub is None:
             return
+        clock = None
         if self.mode is Mode.LOCKSTEP:
             stamp = to_time(msg.header.time_us * 1000)
-            self.clock_pub.publish(ClockMsg(clock=stamp))
+            clock = ClockMsg(clock=stamp)
+            self.clock_pub.publish(clock)
             self.published_seq = msg.header.seq
             self.pending = None
         else:
             stamp = self.get_clock().now().to_msg()
+        if not self.run_started and self.run_start_pub is not None:
+            self.run_started = True
+            self.run_start_pub.publish(stamp)
         encoder = Encoder(counts=msg.counts - self.calibration.zero_offset, angle=angle)
         encoder.header.stamp = stamp
         encoder.header.frame_id = 'shaft'
         pressures = ChamberPressures(supply=p[0], chamber_a=p[1], chamber_b=p[2])
         pressures.header.stamp = stamp
+        self.encoder_pub.publish(encoder)
+        self.pressure_pub.publish(pressures)
+        if clock is not None:
+            self.published = (clock, encoder, pressures)
+            self.resend.sent(time.monotonic())
+
+    def republish(self) -> None:
+        """Lock-step: the published sample again, the same messages (it stays unanswered)."""
+        published = self.published
+        if published is None or self.encoder_pub is None:
+            return
+        missing = self.gate.missing(self.graph_view) if self.graph_view is not None else []
+        self.get_logger().warning(
+            f'sample {self.published_seq} unanswered for {self.resend.timeout:g} s: '
+            f're-sending it ({self.resend.count} re-sent so far); '
+            + (', '.join(missing) or 'the graph looks complete'))
+        clock, encoder, pressures = published
+        self.clock_pub.publish(clock)
         self.encoder_pub.publish(encoder)
         self.pressure_pub.publish(pressures)
 
@@ -368,6 +431,7 @@ class BridgeNode(LifecycleNode):
             echo = self.sample_seq_for(msg)
             if echo is None:
                 return  # not the command of the sample being answered
+            self.resend.answered()
         elif self.last_sample is not None:
             echo = self.last_sample.header.seq
         self.send_voltage(voltage, echo)
@@ -382,11 +446,18 @@ class BridgeNode(LifecycleNode):
         return self.published_seq
 
     def on_start_check(self) -> None:
-        """Lock-step: publish the held sample once the required subscribers stay there 0.5 s."""
-        if self.ready:
+        """Lock-step: publish the held sample once the graph is complete for 0.5 s.
+
+        Complete: controller, trajectory and ``required_subscribers`` (the plant's gate);
+        until then the log says once a second what is missing.
+        """
+        if self.ready or self.graph_view is None:
             return
-        present = all(self.count_subscribers(t) >= n for t, n in self.required.items())
-        if not self.gate.update(present, time.monotonic()):
+        now = time.monotonic()
+        if not self.gate.check(self.graph_view, now):
+            report = self.gate.waiting_report(now)
+            if report is not None:
+                self.get_logger().info(report)
             return
         self.ready = True
         self.get_logger().info('graph ready, following the lock-step target')

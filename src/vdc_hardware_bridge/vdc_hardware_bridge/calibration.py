@@ -17,7 +17,9 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, ClassVar
+
+from vdc_common.ranges import POSITIVE, Range, check_fields
 
 ADC_MAX = 65535
 FULL_SCALE = 25.0e6  # [Pa] 250 bar
@@ -46,24 +48,21 @@ class Calibration:
     supply_offset: float = 0.0
     a_offset: float = 0.0
     b_offset: float = 0.0
+    #: Valid range of each field (``validate`` and the bridge's parameter descriptors).
+    RANGES: ClassVar[dict[str, Range]] = {
+        'counts_per_rev': Range(1, 2**24),
+        **dict.fromkeys(('supply_scale', 'a_scale', 'b_scale'), POSITIVE),
+        **dict.fromkeys(('supply_offset', 'a_offset', 'b_offset'),
+                        Range(-1.0e7, 1.0e7, unit='Pa')),
+    }
 
     def validate(self) -> Calibration:
         """Raise CalibrationError naming the first invalid value and its range."""
-        if not (isinstance(self.counts_per_rev, int) and 1 <= self.counts_per_rev <= 2**24):
-            raise CalibrationError(f'calibration.counts_per_rev = {self.counts_per_rev!r}: '
-                                   'must be an integer in [1, 16777216]')
-        if not isinstance(self.zero_offset, int):
-            raise CalibrationError(f'calibration.zero_offset = {self.zero_offset!r}: '
-                                   'must be an integer count')
-        for name in ('supply_scale', 'a_scale', 'b_scale'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise CalibrationError(f'calibration.{name} = {value!r}: must be finite and > 0')
-        for name in ('supply_offset', 'a_offset', 'b_offset'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and abs(value) <= 1.0e7):
-                raise CalibrationError(
-                    f'calibration.{name} = {value!r}: must lie in [-1e7, 1e7] Pa')
+        for name in ('counts_per_rev', 'zero_offset'):
+            if not isinstance(getattr(self, name), int):
+                raise CalibrationError(f'calibration.{name} = {getattr(self, name)!r}: '
+                                       'must be an integer count')
+        check_fields(self, self.RANGES, 'calibration.', CalibrationError)
         return self
 
     @classmethod

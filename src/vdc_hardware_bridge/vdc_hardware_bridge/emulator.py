@@ -261,6 +261,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         emulator.run_lockstep(args.duration)
     else:
         emulator.run_realtime(args.duration)
+    # The run is over: a second Ctrl-C must not kill the process while it reports and exits
+    # (the interpreter resets Python-handled signals to their default action at exit).
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     s = emulator.stats
     print(f'[rig_emulator] done: {emulator.seq} periods, samples sent {s.samples_sent} '
           f'dropped {s.samples_dropped}, commands applied {s.commands_applied} dropped '

@@ -28,6 +28,49 @@ def flush_publishers(node: Node, timeout_s: float = 5.0) -> None:
         publisher.wait_for_all_acked(Duration(seconds=timeout_s))
 
 
+class ShutdownSignals:
+    """SIGINT and SIGTERM of a node process: the first one ends the run, later ones do nothing.
+
+    ``install`` puts ``handle`` on both signals before ``rclpy.init``; rclpy's own handlers,
+    installed by ``init``, shut the context down and then chain to it. While the executor
+    spins (``spinning``), that shutdown ends the spin (ExternalShutdownException) and the
+    handler raises nothing: no KeyboardInterrupt lands in a callback (a bag write, the
+    valve's 0 V). Before the spin (the node being built) the first signal raises
+    KeyboardInterrupt, as Ctrl-C does. ``ignore`` starts the shutdown: rclpy's handlers are
+    removed and both signals set to SIG_IGN for the rest of the process. SIG_IGN, not a
+    Python function, because the interpreter resets Python-handled signals to their
+    default action while it exits, and a late SIGINT would then kill the process (exit -2).
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.received = 0
+        self.spinning = False
+        self.stopping = False
+
+    def install(self) -> None:
+        """Handle SIGINT and SIGTERM with ``handle``."""
+        for signum in self.SIGNALS:
+            signal.signal(signum, self.handle)
+
+    def handle(self, signum: int, frame: object) -> None:
+        """Signal handler: KeyboardInterrupt for the first signal before the spin only."""
+        del signum, frame
+        self.received += 1
+        if self.received == 1 and not (self.spinning or self.stopping):
+            raise KeyboardInterrupt
+
+    def ignore(self) -> None:
+        """Shutdown has begun: ignore SIGINT and SIGTERM from here to the process's end."""
+        from rclpy.signals import uninstall_signal_handlers
+
+        self.stopping = True
+        uninstall_signal_handlers()  # (restores ``handle``, which raises nothing now)
+        for signum in self.SIGNALS:
+            signal.signal(signum, signal.SIG_IGN)
+
+
 def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
     """Create the node with ``factory`` and spin it until shutdown.
 
@@ -37,14 +80,22 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     cleanly; the node's ``close()`` (if any) runs before the context shuts down. A node
     may end its own run by calling ``rclpy.try_shutdown()``, and report a fault in that run
     by setting its ``exit_code`` attribute (exit code 1).
+
+    Shutdown is signal-safe (``ShutdownSignals``): only the first SIGINT or SIGTERM counts.
+    Once shutdown has begun, further ones (a second Ctrl-C, the one ``ros2 launch``
+    forwards) are ignored to the end of the process, so ``close()`` (the recorder
+    finalising its bag) and ``destroy_node()`` always run to completion and the exit code
+    stays the node's own.
     """
     # A process that does not stop on SIGINT gets SIGUSR1 before SIGKILL (graph.Graph.stop):
     # every thread's stack then goes to stderr, so a hang leaves its cause in the log.
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    rclpy.init(args=args)
+    signals = ShutdownSignals()
+    signals.install()  # before rclpy.init: rclpy's handlers chain to these
     node: Node | None = None
     name = getattr(factory, '__name__', 'node')
     try:
+        rclpy.init(args=args)
         try:
             node = factory()
         except ValueError as exc:
@@ -53,8 +104,16 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         except OSError as exc:
             print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
             return EXIT_IO_ERROR
+        except Exception:
+            # Ctrl-C or SIGTERM while the node was being built: rclpy's handler shut the
+            # context down under the constructor (RCLError 'context is not valid') before
+            # ours could raise KeyboardInterrupt. That is a stop, not a fault.
+            if rclpy.ok():
+                raise
+            return 0
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        signals.spinning = True
         try:
             executor.spin()
         except Exception:
@@ -66,6 +125,7 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        signals.ignore()
         if node is not None:
             close = getattr(node, 'close', None)
             if callable(close):

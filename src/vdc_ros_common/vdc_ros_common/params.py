@@ -16,12 +16,15 @@ of a node (its mode, its period) are declared read-only.
 
 from __future__ import annotations
 
+import copy
 import math
+import re
 from collections.abc import Callable, Collection, Mapping
 from typing import Any
 
 from rcl_interfaces.msg import (
     FloatingPointRange,
+    IntegerRange,
     ParameterDescriptor,
     ParameterType,
     SetParametersResult,
@@ -31,55 +34,169 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from vdc_common.modes import Mode, ModeError
+from vdc_common.param_files import parameter_sources
+from vdc_common.ranges import Range
 
 
 class ParameterError(ValueError):
     """A parameter has the wrong type or an invalid value."""
 
 
-def _descriptor(name: str, value: Any, description: str,
-                ranges: Mapping[str, tuple[float, float]], read_only: bool
-                ) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(name=name, description=description, read_only=read_only)
-    if name in ranges and isinstance(value, float) and not isinstance(value, bool):
-        lo, hi = ranges[name]
-        descriptor.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi)]
+UNIT = re.compile(r'\[[^\]]+\]')
+
+
+def _declared_type(value: Any) -> int:
+    """A parameter's ROS type (``ParameterType``) from its default."""
     if isinstance(value, (list, tuple)):
-        strings = all(isinstance(v, str) for v in value)
-        descriptor.type = (ParameterType.PARAMETER_STRING_ARRAY if strings
-                           else ParameterType.PARAMETER_DOUBLE_ARRAY)
-    return descriptor
+        return (ParameterType.PARAMETER_STRING_ARRAY if all(isinstance(v, str) for v in value)
+                else ParameterType.PARAMETER_DOUBLE_ARRAY)
+    return Parameter.Type.from_parameter_value(value).value
+
+
+#: Largest value of an unbounded integer range (ROS ranges are int64).
+INT_MAX = 2**63 - 1
+
+
+def ros_range(descriptor: ParameterDescriptor, valid: Range) -> None:
+    """Put ``valid`` into ``descriptor``: its closure as a ROS range, the rule in words.
+
+    A ROS range includes its ends, so ``> 0`` shows as ``[0, inf]`` (``[1, INT_MAX]`` for an
+    integer); ``additional_constraints`` states the rule exactly.
+    """
+    descriptor.additional_constraints = valid.requirement()
+    if descriptor.type == ParameterType.PARAMETER_INTEGER:
+        lo = -INT_MAX - 1 if math.isinf(valid.lo) else math.ceil(valid.lo)
+        hi = INT_MAX if math.isinf(valid.hi) else math.floor(valid.hi)
+        if valid.lo_open and lo == valid.lo:
+            lo += 1
+        if valid.hi_open and hi == valid.hi:
+            hi -= 1
+        descriptor.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi))]
+    elif descriptor.type == ParameterType.PARAMETER_DOUBLE:
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=float(valid.lo), to_value=float(valid.hi))]
+
+
+def describe(meaning: str, source: str) -> str:
+    """One description from the code's meaning and the parameter file's unit and source."""
+    unit = UNIT.match(source)
+    if meaning and unit and unit.group(0) in meaning:
+        source = source[unit.end():].strip()  # the meaning states the unit already
+    return '; '.join(text for text in (meaning, source) if text)
+
+
+class RangedParameters:
+    """Node mixin: ``describe_parameter`` shows each parameter's valid range.
+
+    ``declare_tree`` keeps two descriptors per parameter. The node's own (rcl's) holds the
+    type, the description and read-only, and no range: rcl would refuse an out-of-range
+    value before the node's validation and replace its message (``pid.kp = -1.0: must be
+    finite and >= 0``) by its own. The one ``describe_parameter`` returns (``ros2 param
+    describe``, the ``describe_parameters`` service) adds the ``FloatingPointRange`` /
+    ``IntegerRange``, which the node's validation enforces (``declare_tree``).
+    """
+
+    def describe_parameter(self, name: str) -> ParameterDescriptor:
+        """The parameter's descriptor with its valid range (``RangedParameters``)."""
+        descriptor = super().describe_parameter(name)  # type: ignore[misc]
+        shown: dict[str, ParameterDescriptor] = getattr(self, '_described', {})
+        return shown.get(name, descriptor)
+
+
+def _as_declared(name: str, param: Parameter, declared: int) -> Parameter:
+    """``param`` converted to the ``declared`` type: an int (or int list) for a float one.
+
+    Raises:
+        ParameterError: for any other mismatch, named as rcl names it.
+    """
+    if param.type_.value == declared:
+        return param
+    if declared == ParameterType.PARAMETER_DOUBLE and param.type_ == Parameter.Type.INTEGER:
+        return Parameter(name, Parameter.Type.DOUBLE, float(param.value))
+    if (declared == ParameterType.PARAMETER_DOUBLE_ARRAY
+            and param.type_ == Parameter.Type.INTEGER_ARRAY):
+        return Parameter(name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in param.value])
+    value = list(param.value) if hasattr(param.value, '__len__') and not isinstance(
+        param.value, str) else param.value
+    exc = InvalidParameterTypeException(Parameter(name, value=value),
+                                        Parameter.Type(declared).name)
+    raise ParameterError(f'parameter {name}: {exc}')
+
+
+def _install_int_to_float(node: Node) -> None:
+    """Once per node: run-time ``set_parameters`` of an int for a float one stores a float."""
+    if getattr(node, '_int_to_float', False):
+        return
+
+    def convert(params: list[Parameter]) -> list[Parameter]:
+        out = []
+        for param in params:
+            if node.has_parameter(param.name):
+                declared = node.describe_parameter(param.name).type
+                try:
+                    param = _as_declared(param.name, param, declared)
+                except ParameterError:
+                    pass  # rcl refuses it with its own message
+            out.append(param)
+        return out
+
+    node.add_pre_set_parameters_callback(convert)
+    node._int_to_float = True  # type: ignore[attr-defined]
 
 
 def declare_tree(node: Node, defaults: Mapping[str, Any], descriptions: Mapping[str, str],
-                 ranges: Mapping[str, tuple[float, float]] | None = None,
-                 read_only: Collection[str] = ()) -> dict[str, Any]:
+                 ranges: Mapping[str, Range] | None = None,
+                 read_only: Collection[str] = (),
+                 sources: Mapping[str, str] | None = None) -> dict[str, Any]:
     """Declare each ``defaults`` entry and return the values in force.
+
+    A float parameter (or double array) accepts an integer (or a list of integers) as ROS
+    users type them (``-p sim.duration:=2``, ``duration:=120`` in a launch) and stores the
+    float, at start-up and at run time; any other type is refused, naming the parameter.
+    Each descriptor gets its description (the code's meaning, then the parameter file's
+    unit and source) and, for the names in ``ranges``, the range: shown by
+    ``describe_parameter`` of a ``RangedParameters`` node, enforced by the node's own
+    validation (``ranges`` is the range ``validate()`` checks, so both agree).
 
     Args:
         node: the node.
         defaults: flat ``{name: default}``; lists become double arrays.
-        descriptions: text per name (units in brackets); missing names get ''.
-        ranges: optional ``{name: (lo, hi)}`` for float parameters.
+        descriptions: the meaning per name (units in brackets where ``sources`` has none).
+        ranges: ``{name: Range}`` of numeric parameters, as their validation checks them.
         read_only: names that cannot change after start-up.
+        sources: ``{name: comment}`` of the node's parameter file: unit in brackets and
+            source (``vdc_experiments.config.parameter_sources``).
 
     Raises:
         ParameterError: for a value of the wrong type, naming the parameter.
     """
     ranges = ranges or {}
+    sources = sources or {}
+    shown: dict[str, ParameterDescriptor] = node.__dict__.setdefault('_described', {})
     values: dict[str, Any] = {}
     for name, default in defaults.items():
         value = default
         if isinstance(default, (list, tuple)):
             strings = all(isinstance(v, str) for v in default)
             value = [str(v) for v in default] if strings else [float(v) for v in default]
-        descriptor = _descriptor(name, value, descriptions.get(name, ''), ranges,
-                                 name in read_only)
+        declared = _declared_type(value)
+        descriptor = ParameterDescriptor(
+            name=name, type=declared, read_only=name in read_only,
+            description=describe(descriptions.get(name, ''), sources.get(name, '')))
         try:
-            param = node.declare_parameter(name, value, descriptor)
+            # Declared dynamically typed, then given its static type: rclpy would refuse an
+            # int override of a float parameter before the node could convert it.
+            param = node.declare_parameter(name, value, ParameterDescriptor(
+                name=name, dynamic_typing=True))
+            param = _as_declared(name, param, declared)
+            node.set_descriptor(name, descriptor, param.get_parameter_value())
         except (InvalidParameterTypeException, ParameterException, TypeError) as exc:
             raise ParameterError(f'parameter {name}: {exc}') from None
-        values[name] = _plain(name, param.value)
+        if name in ranges:
+            described = copy.deepcopy(descriptor)
+            ros_range(described, ranges[name])
+            shown[name] = described
+        values[name] = _plain(name, node.get_parameter(name).value)
     return values
 
 
@@ -105,6 +222,7 @@ def validate_changes(node: Node, values: dict[str, Any],
         apply: called with the full candidate mapping; it raises ``ValueError`` (and changes
             nothing) for an invalid candidate, or puts the candidate into effect.
     """
+    _install_int_to_float(node)
     def on_set(params: list[Parameter]) -> SetParametersResult:
         candidate = dict(values)
         try:
@@ -144,10 +262,11 @@ def parse_required(entries: list[str]) -> dict[str, int]:
 #: Read-only parameters every node shares, with their values in ``config/common.yaml``.
 COMMON_DEFAULTS: dict[str, Any] = {'mode': 'lockstep', 'control_period': 0.001}
 COMMON_DESCRIPTIONS = {
-    'mode': 'lockstep (simulated time, /clock) | realtime (wall clock) [-]',
+    'mode': 'how the graph keeps time [-]',
     'control_period': 'sample and control period T of the graph [s]',
 }
 MAX_CONTROL_PERIOD = 0.1  # [s] estimate: 10 Hz; slower is no longer a servo loop
+CONTROL_PERIOD = Range(0.0, MAX_CONTROL_PERIOD, lo_open=True, unit='s')
 
 
 def declare_common(node: Node) -> tuple[Mode, float]:
@@ -160,13 +279,13 @@ def declare_common(node: Node) -> tuple[Mode, float]:
         ParameterError: for an unknown mode or a period outside (0, 0.1] s.
     """
     values = declare_tree(node, COMMON_DEFAULTS, COMMON_DESCRIPTIONS,
-                          read_only=tuple(COMMON_DEFAULTS))
+                          ranges={'control_period': CONTROL_PERIOD},
+                          read_only=tuple(COMMON_DEFAULTS),
+                          sources=parameter_sources('common.yaml'))
     try:
         mode = Mode.parse(values['mode'])
     except ModeError as exc:
         raise ParameterError(str(exc)) from None
     period = float(values['control_period'])
-    if not 0.0 < period <= MAX_CONTROL_PERIOD:
-        raise ParameterError(f'control_period = {period}: must lie in (0, '
-                             f'{MAX_CONTROL_PERIOD:g}] s')
+    CONTROL_PERIOD.check('control_period', period, ParameterError)
     return mode, period
