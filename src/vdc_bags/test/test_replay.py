@@ -150,8 +150,10 @@ def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
         g.stop()
     counts = bagio.topic_counts(out)
     # Only the selected topic, plus the /clock the replay synthesises from the bag time
-    # because /clock itself was filtered out (and the recorder's own /diagnostics).
-    assert set(counts) == {'/encoder', '/clock', '/diagnostics'}
+    # because /clock itself was filtered out (and the recorder's own /diagnostics). Topics
+    # without messages are left out: the recorder also subscribes to a publisher that a
+    # node of an earlier test left in discovery (e.g. the plant's latched run_start).
+    assert {topic for topic, n in counts.items() if n} == {'/encoder', '/clock', '/diagnostics'}
     stamps = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'encoder')]
     assert min(stamps) >= 2_000_000_000 - 20_000_000  # nothing before the offset
     # A pass ends where the stamps jump back. (It holds 1000 or 1001 messages: the offset
