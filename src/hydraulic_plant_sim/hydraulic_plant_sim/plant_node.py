@@ -310,7 +310,8 @@ class PlantSimNode(RangedParameters, Node):
         self.max_tick_gap = max(self.max_tick_gap, elapsed)
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
         was = self.guard.deadman
-        applied = self.guard.output(now)
+        # Set before the reports below, so that they carry this tick's voltage.
+        self.applied = self.guard.output(now)
         if self.guard.deadman != was:  # the dead-man engages or releases
             if self.guard.deadman:
                 age = self.guard.command_age(now)
@@ -322,7 +323,6 @@ class PlantSimNode(RangedParameters, Node):
             else:
                 self.diagnostics.publish(diagnostics.OK, 'valid commands again',
                                          self.counters())
-        self.applied = applied
         self.plant.advance(self.applied, dt)
         self.tick += 1
         stamp_ns = self.get_clock().now().nanoseconds

@@ -723,7 +723,9 @@ def recorder_faults(tmp: Path) -> list[FaultResult]:
                 continue  # 100 samples never sent
             stamp = Time(sec=100 + k // 1000, nanosec=(k % 1000) * 1_000_000)
             probe.publish('encoder', stamp, counts=k, angle=0.2)
-            if k % 50 == 0:
+            if k % 5 == 0:
+                # About 1 kHz, the rate the stream claims. Sent as a 10 kHz burst, it tested
+                # the recorder's throughput instead and lost samples under load.
                 time.sleep(0.005)
         time.sleep(1.0)
     finally:
