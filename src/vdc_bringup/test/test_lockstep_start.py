@@ -14,6 +14,7 @@ Needs the built workspace and the ROS environment (``make test`` provides both).
 """
 
 import os
+import re
 import threading
 import time
 from pathlib import Path
@@ -130,9 +131,13 @@ def test_an_echo_first_and_the_controller_5_s_late_still_runs(tmp_path):
     ticks = int(duration * 1e3)
     assert f'run complete: {ticks} ticks' in log and ', 0 commands rejected' in log, log
     assert 'waiting for: controller' in log, log
-    # Nothing was sent before the controller was there, so nothing was sent twice.
-    assert echo.stamps('encoder') == [k * PERIOD_NS for k in range(ticks)]
-    assert echo.stamps('pressures') == [k * PERIOD_NS for k in range(ticks)]
+    # Every tick reached the echo once, in order, plus one copy for each re-send the plant
+    # logged: a tick the controller, still starting up (seen under CI load), did not answer
+    # within 1 s is sent again, the same messages.
+    resent = [int(k) for k in re.findall(r'unanswered for [0-9.]+ s: re-sending tick (\d+)', log)]
+    expected = sorted([k * PERIOD_NS for k in range(ticks)] + [k * PERIOD_NS for k in resent])
+    assert echo.stamps('encoder') == expected
+    assert echo.stamps('pressures') == expected
 
 
 class FlakyController(Listener):
