@@ -52,10 +52,11 @@ vdc_controller:
     motion_bsi:
       c_r0: 0.1666667               # [deg] thesis 4.4.2: 20' total at most -> +10'
       c_l0: -0.1666667              # [deg] thesis 4.4.2: -10'
-      c_max: 0.3333333              # [deg] thesis 4.4.2: |c| <= 1/3 deg
-      gamma: [2.0e-4, 2.0e-4]       # [-] estimate: Table 4.1 Gamma_N = 0.02 retuned; at 0.02 theta_b swings between its bounds every period (docs/derivations.md, tuning notes)
-      k_ag: 0.5                     # [-] Table 4.1 K_AG
-      error_filter_time_constant: 0.05  # [s] estimate: piston-to-shaft error model is fast
+      c_max: 1.0                    # [deg] estimate: 3x the 1/3 deg of thesis 4.4.2, so a worn spline (gap x2) is inside the box
+      gamma: 0.5                    # [-] estimate: Omega of (2.65) per reversal; the error shrinks by 1 - Omega g, g = 0.65..1 measured (backlash.py)
+      lead_window: 0.15             # [s] estimate: the true torque reversal may precede the model's (friction x2 shifts it 0.1 s)
+      lag_window: 0.4               # [s] estimate: tuned on the nominal plant, the lost motion settles within 0.4 s (docs/derivations.md)
+      baseline_window: 0.6          # [s] estimate: tuned on the nominal plant, zero lost motion at the true gap (docs/derivations.md)
       max_rate: 0.5                 # [rad/s] estimate: gap crossed in 12 ms, 3x the peak shaft speed
       torque_hysteresis: 5.0        # [N m] estimate: 2 % of the peak gravity torque
       adapt: true                   # thesis 4.4.2: adaptive

@@ -12,6 +12,7 @@ from vdc_controller.backlash import (
     MotionBacklashGains,
     MotionBacklashInverse,
     backlash_step,
+    baseline_weights,
     normalized_gradient_step,
 )
 from vdc_controller.errors import ControllerError
@@ -136,10 +137,88 @@ def test_motion_inverse_moves_to_the_loaded_flank_at_the_rate_limit():
 @given(steps=st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), min_size=1,
                      max_size=300))
 def test_motion_gaps_stay_in_their_box(steps):
-    gains = MotionBacklashGains(gamma=(1.9, 1.9), k_ag=20.0)
+    gains = MotionBacklashGains(gamma=1.9, lead_window=0.005, lag_window=0.01,
+                                baseline_window=0.01)
     inv = MotionBacklashInverse(gains, 1e-3)
-    for tau, error in steps:
+    for tau, omega_error in steps:
         inv.offset_rate(tau)
-        inv.adapt(error)
+        inv.observe(omega_error)
         assert 0.0 <= inv.c[0] <= gains.c_max
         assert -gains.c_max <= inv.c[1] <= 0.0
+
+
+@given(coefficients=st.lists(st.floats(-1e3, 1e3), min_size=4, max_size=4))
+def test_the_baseline_weights_integrate_any_cubic_exactly(coefficients):
+    # The event region's integral of a cubic equals sum(w_i S_i) of its baseline segments.
+    edges = (-1350, -750, -150, 400, 1000, 1600)
+    weights = baseline_weights(edges)
+    scale = 1600.0
+
+    def integral(a, b):
+        return sum(c * ((b / scale) ** (n + 1) - (a / scale) ** (n + 1)) / (n + 1)
+                   for n, c in enumerate(coefficients))
+
+    segments = [integral(edges[i], edges[i + 1]) for i in (0, 1, 3, 4)]
+    baseline = sum(w * seg for w, seg in zip(weights, segments, strict=True))
+    assert baseline == pytest.approx(integral(edges[2], edges[3]), rel=1e-9, abs=1e-6)
+
+
+def reversal_run(inv, direction, lost_rad, smooth, t_reversal=2.0, duration=5.0):
+    """Feed a flank change at t_reversal and a lost-motion pulse of area lost_rad after it.
+
+    omega_err = smooth(t) + a 0.1 s rectangular pulse starting 0.05 s after the change.
+    """
+    dt = inv.period
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        inv.offset_rate(-direction * 100.0 if t < t_reversal else direction * 100.0)
+        pulse = lost_rad / 0.1 if t_reversal + 0.05 <= t < t_reversal + 0.15 else 0.0
+        inv.observe(smooth(t) + pulse)
+
+
+@pytest.mark.parametrize('direction', [1, -1])
+def test_the_lost_motion_of_a_reversal_is_measured_and_closes_the_gap(direction):
+    # A cubic disturbance (a load or friction model error) around the reversal is removed
+    # by the baseline; the pulse's area is the lost motion, signed by the new flank.
+    gains = MotionBacklashGains(c_r0=0.1, c_l0=-0.1, gamma=0.5)
+    inv = MotionBacklashInverse(gains, 1e-3)
+    lost = math.radians(0.08)  # the shaft lost 0.08 deg: the gap is underestimated
+
+    def smooth(t):
+        return 0.03 - 0.01 * (t - 2.0) + 0.004 * (t - 2.0) ** 2 - 0.002 * (t - 2.0) ** 3
+
+    reversal_run(inv, direction, direction * lost, smooth)
+    assert inv.reversals == 1
+    assert inv.last_lost_motion == pytest.approx(0.08, rel=1e-6)
+    width = 0.2 + 0.5 * 0.08
+    assert inv.c == pytest.approx([width / 2, -width / 2], rel=1e-6)
+
+
+def test_an_oversized_gap_shrinks_and_the_centre_stays():
+    gains = MotionBacklashGains(c_r0=0.3, c_l0=-0.1, gamma=1.0)
+    inv = MotionBacklashInverse(gains, 1e-3)
+    reversal_run(inv, 1, -math.radians(0.1), lambda t: 0.0)  # shaft pushed ahead 0.1 deg
+    assert inv.last_lost_motion == pytest.approx(-0.1, rel=1e-6)
+    assert inv.c == pytest.approx([0.25, -0.05], rel=1e-6)  # width 0.4 -> 0.3, centre 0.1
+
+
+def test_a_fixed_gap_measures_but_does_not_move():
+    inv = MotionBacklashInverse(MotionBacklashGains(adapt=False), 1e-3)
+    reversal_run(inv, -1, -math.radians(0.05), lambda t: 0.0)
+    assert inv.last_lost_motion == pytest.approx(0.05, rel=1e-6)
+    assert inv.c == [MotionBacklashGains().c_r0, MotionBacklashGains().c_l0]
+
+
+def test_reversals_closer_than_the_window_are_not_used():
+    # Two reversals 1 s apart: each window holds the other's lost motion, so neither counts.
+    gains = MotionBacklashGains()
+    inv = MotionBacklashInverse(gains, 1e-3)
+    dt = inv.period
+    for k in range(6000):
+        t = k * dt
+        tau = -100.0 if t < 2.0 or t >= 3.0 else 100.0
+        inv.offset_rate(tau)
+        inv.observe(0.01 if 2.05 <= t < 2.15 else 0.0)
+    assert inv.reversals == 0
+    assert math.isnan(inv.last_lost_motion)
+    assert inv.c == [gains.c_r0, gains.c_l0]

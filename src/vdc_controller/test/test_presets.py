@@ -80,7 +80,7 @@ def test_mode_and_period_are_not_controller_parameters():
     ('vdc.k_fp', -6e-8, 'vdc.k_fp'),
     ('bsi.gamma', [0.02, 2.5, 0.02], r'bsi.gamma\[1\]'),
     ('bsi.theta_b0', [0.05, 0.05, -0.05], r'theta_b0\[1\].*outside'),
-    ('motion_bsi.c_r0', 0.5, 'motion_bsi.c_r0.*outside'),
+    ('motion_bsi.c_r0', 1.5, 'motion_bsi.c_r0.*outside'),
     ('vdc.lam', 'fast', 'vdc.lam.*number'),
     ('bsi.adapt', 1, 'bsi.adapt.*bool'),
     ('bsi.gamma', [0.02, 0.02], 'bsi.gamma.*3'),

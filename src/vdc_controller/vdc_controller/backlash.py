@@ -47,8 +47,10 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
+import numpy as np
+
 from vdc_common.ranges import NON_NEGATIVE, POSITIVE, Range, check_fields
-from vdc_common.units import DEG
+from vdc_common.units import DEG, RAD2DEG
 from vdc_controller.errors import ControllerError
 from vdc_controller.projection import check_bounds, clip
 
@@ -227,62 +229,125 @@ class AdaptiveBacklashInverse:
 
 @dataclass(frozen=True)
 class MotionBacklashGains:
-    """Backlash inverse placed on the motion signals (the option next to the thesis's).
+    """Backlash inverse on the motion signals, its gap identified from the lost motion.
 
     Attributes:
         c_r0, c_l0: initial gap estimates c_r >= 0, c_l <= 0 [deg] (4.4.2: 20' total at
             most, so +-10').
         c_max: bound on |c_r| and |c_l| [deg] (the c_r0, c_l0 of (2.61)).
-        gamma: (Omega_r, Omega_l), each in (0, 2).
-        k_ag: gain of the error model W(D) [-] (piston angle error to shaft angle error).
-        error_filter_time_constant: tau_W [s].
+        gamma: Omega of the normalised-gradient update (2.65), per reversal, in (0, 2) [-].
+        lead_window: how long before a flank change the lost motion may begin [s] (the
+            true torque reversal precedes the model's when the model is wrong).
+        lag_window: how long after a flank change the lost motion is collected [s].
+        baseline_window: length of each of the four baseline segments [s].
         max_rate: traverse speed of the piston offset [rad/s].
         torque_hysteresis: band around zero torque with no flank change [N m].
-        adapt: update the gap estimates online.
+        adapt: update the gap estimate online.
     """
 
     c_r0: float = 10.0 / 60.0
     c_l0: float = -10.0 / 60.0
-    c_max: float = 1.0 / 3.0
-    gamma: tuple[float, float] = (2.0e-4, 2.0e-4)
-    k_ag: float = 0.5
-    error_filter_time_constant: float = 0.05
+    c_max: float = 1.0
+    gamma: float = 0.5
+    lead_window: float = 0.15
+    lag_window: float = 0.4
+    baseline_window: float = 0.6
     max_rate: float = 0.5
     torque_hysteresis: float = 5.0
     adapt: bool = True
-    #: Valid range of each scalar field, and of each ``gamma`` entry (``validate`` and the
-    #: node's descriptors).
+    #: Valid range of each scalar field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
-        'c_max': POSITIVE, 'k_ag': POSITIVE, 'error_filter_time_constant': POSITIVE,
+        'c_max': POSITIVE, 'gamma': Range(0.0, 2.0, lo_open=True, hi_open=True),
+        'lead_window': NON_NEGATIVE, 'lag_window': POSITIVE, 'baseline_window': POSITIVE,
         'max_rate': POSITIVE, 'torque_hysteresis': NON_NEGATIVE}
-    GAMMA: ClassVar[Range] = Range(0.0, 2.0, lo_open=True, hi_open=True)
 
     def validate(self) -> MotionBacklashGains:
         """Raise ControllerError naming an invalid setting and its range."""
         check_fields(self, self.RANGES, 'motion_bsi.', ControllerError)
         check_bounds('motion_bsi.c_r0', self.c_r0, 0.0, self.c_max)
         check_bounds('motion_bsi.c_l0', self.c_l0, -self.c_max, 0.0)
-        if len(self.gamma) != 2:
-            raise ControllerError('motion_bsi.gamma needs two entries')
-        for i, omega in enumerate(self.gamma):
-            self.GAMMA.check(f'motion_bsi.gamma[{i}]', omega, ControllerError)
         return self
 
 
-class MotionBacklashInverse:
-    """Backlash inverse on the piston motion, with the gap estimates adapted by (2.65).
+def baseline_weights(edges: tuple[int, ...]) -> tuple[float, float, float, float]:
+    """Weights w: sum(w_i S_i) is the event region's integral of the baseline cubic.
 
-    The plant's backlash sits between piston and shaft, and the encoder is on the shaft.
-    To move the shaft as u_d = theta_d asks, the piston must lead it by c_r while it
-    pushes positively and by c_l while it pushes negatively: v = u_d + c_r or u_d + c_l
+    The cubic p(t) is the one whose integrals over the four baseline segments are S_i.
+
+    ``edges`` are the six boundaries (ticks from the flank change) of the segments
+    [e0, e1], [e1, e2] (before), [e2, e3] (the event region) and [e3, e4], [e4, e5] (after).
+    With m_n(a, b) = (b^(n+1) - a^(n+1)) / (n + 1) the n-th moment, the cubic's
+    coefficients solve M c = S with M_in = m_n(segment i), and the event integral is
+    m(event)^T c = (M^-T m(event))^T S.
+    """
+    scale = float(max(abs(e) for e in edges)) or 1.0
+    t = [e / scale for e in edges]
+
+    def moments(a: float, b: float) -> list[float]:
+        return [(b ** (n + 1) - a ** (n + 1)) / (n + 1) for n in range(4)]
+
+    rows = [moments(t[0], t[1]), moments(t[1], t[2]), moments(t[3], t[4]), moments(t[4], t[5])]
+    weights = np.linalg.solve(np.array(rows).T, np.array(moments(t[2], t[3])))
+    return (float(weights[0]), float(weights[1]), float(weights[2]), float(weights[3]))
+
+
+class MotionBacklashInverse:
+    """Backlash inverse on the piston motion; the gap width identified from lost motion.
+
+    Inverse. The plant's backlash sits between piston and shaft, and the encoder is on the
+    shaft. To move the shaft as u_d = theta_d asks, the piston must lead it by c_r while
+    it pushes positively and by c_l while it pushes negatively: v = u_d + c_r or u_d + c_l
     (2.57 with m = 1, a rigid spline). Which flank carries the load is decided by the sign
-    of the required torque (for a gravity-loaded arm it is not the direction of motion that
-    (2.57) keys on), with a hysteresis band. The offset o = v - u_d moves to the new gap at
+    of the required torque with a hysteresis band (for a gravity-loaded arm it is not the
+    direction of motion that (2.57) keys on). The offset o = v - u_d moves to the new gap at
     ``max_rate``; its rate o_dot is what the VDC feeds forward as flow.
 
-    Adaptation: (2.65)-(2.73) with m = 1 known, so theta_b2 and the -v entry of omega_b drop
-    out; theta = (c_r, c_l) [deg], regressor (chi_r, chi_l), e = theta - theta_d [deg],
-    W(z) = K_AG (1 - a) / (z - a), box [0, c_max] x [-c_max, 0].
+    What is identifiable. Only the offset's change at a flank change, the width
+    w = c_r - c_l, moves the shaft: shifting both c_r and c_l by the same amount shifts the
+    piston against the shaft by a constant, which no shaft encoder or pressure sees (the
+    chamber lengths change by r dc, 0.03 % of their dead length). The width is adapted; the
+    centre (c_r + c_l) / 2 stays at its initial value.
+
+    Why not (2.65) on the tracking error (the thesis's law, kept for the valve placement):
+    its regressor, chi_r or chi_l, is 1 for a whole half period, so any error that keeps its
+    sign over a half period (a load or friction model error) drives the gap estimate as
+    much as the gap does. Measured on the thesis sine: the estimates ended where they
+    started plus whatever absorbed the load error, not at the gap.
+
+    The lost motion. With e = theta_d - theta, the VDC's velocity error (2.7.3)::
+
+        s(t) = w_r - w = e_dot + lambda e
+
+    is the shaft's motion the controller did not command: with the inner loop settled,
+    w = w_r and e decays as e_dot = -lambda e, so s = 0. A gap mismatch at a flank change is
+    a displacement the piston owed the shaft, and its integral over the event is the lost
+    motion L = integral of s dt [rad]. At a change to the right flank (direction d = +1)
+    an undersized estimate leaves the shaft behind, L > 0; an oversized one pushes it
+    ahead, L < 0; at a change to the left (d = -1) the signs swap. So, to first order,
+
+        d L = (w - w_hat) g,      g in (0, 1]
+
+    where g < 1 because a shaft left floating keeps part of its momentum (measured on the
+    nominal plant: g = 0.65 with w_hat = 0, 0.8 from above, near 1 at the truth).
+
+    Baseline. s also carries smooth terms from every other model error (load, friction:
+    tens of N m through k_v). Around a flank change they are smooth on the scale of a
+    second, so the integral of s over four baseline segments (two before the event region
+    [t_j - lead, t_j + lag], two after) fixes a cubic p(t); the event's lost motion is
+    the integral of s - p over the event region (``baseline_weights``). The running
+    integral I(k) = sum of s dt is kept for the last lead + lag + 4 baseline seconds, so
+    each segment's integral is a difference of two entries.
+
+    Update: Tao and Kokotovic's normalised gradient (2.65) on this error model, with
+    the regressor d (|d| = 1, so the normalisation is constant)::
+
+        w_hat(j+1) = clip(w_hat(j) + Omega d_j L_j, 0, 2 c_max)
+        c_r = centre + w_hat / 2,  c_l = centre - w_hat / 2  (each clipped to its box)
+
+    With 0 < Omega g < 2 each reversal multiplies the error w - w_hat by |1 - Omega g| < 1.
+    An event whose window reaches before the first sample or overlaps the next event's
+    window is skipped, and the estimate is kept: on references that reverse more often
+    than every lead + lag + 4 baseline seconds, nothing is learnt.
 
     Attributes:
         gains: the settings in force.
@@ -290,41 +355,60 @@ class MotionBacklashInverse:
         c: the gap estimates (c_r, c_l) [deg].
         flank: ``RIGHT``, ``LEFT`` or 0 (none yet), the flank that carries the load.
         offset: the piston lead o = v - u_d [rad].
+        last_lost_motion: d_j L_j of the last reversal used [deg] (NaN before the first):
+            positive while the gap is underestimated.
+        reversals: the number of reversals whose lost motion was used.
     """
 
     c: list[float]
     flank: int
     offset: float
-    _chi: tuple[float, float]
-    _xi: list[float]
-    _zeta: float
+    last_lost_motion: float
+    reversals: int
+    _history: list[float]
+    _events: list[tuple[int, int, int | None]]
+    _last_change: int | None
 
     def __init__(self, gains: MotionBacklashGains, period: float) -> None:
-        self.gains = gains.validate()
         if not period > 0.0:
             raise ControllerError(f'control period = {period!r}: must be > 0')
         self.period = period
+        self._history = []
         self.retune(gains)
         self.reset()
 
     def retune(self, gains: MotionBacklashGains) -> None:
-        """Use new (validated) gains from now on, keeping the gaps projected into the box."""
+        """Use new (validated) gains from now on, keeping the gaps projected into the box.
+
+        New window lengths empty the history and drop the pending reversals.
+        """
         self.gains = gains.validate()
-        self._a = math.exp(-self.period / gains.error_filter_time_constant)
-        self._lower = (0.0, -gains.c_max)
-        self._upper = (gains.c_max, 0.0)
+        dt = self.period
+        self._lead = int(round(gains.lead_window / dt))
+        self._lag = max(1, int(round(gains.lag_window / dt)))
+        self._base = max(1, int(round(gains.baseline_window / dt)))
+        lead, lag, base = self._lead, self._lag, self._base
+        self._edges = (-lead - 2 * base, -lead - base, -lead, lag, lag + base, lag + 2 * base)
+        self._weights = baseline_weights(self._edges)
+        size = lead + lag + 4 * base + 2
+        if len(self._history) != size:
+            self._history = [0.0] * size
+            self._events = []
         if hasattr(self, 'c'):
-            self.c = [clip(v, lo, hi) for v, lo, hi in
-                      zip(self.c, self._lower, self._upper, strict=True)]
+            self.c = [clip(self.c[0], 0.0, gains.c_max), clip(self.c[1], -gains.c_max, 0.0)]
 
     def reset(self) -> None:
-        """Initial gaps, no flank, zero offset, empty filters."""
+        """Initial gaps, no flank, zero offset, empty history."""
         self.c = [self.gains.c_r0, self.gains.c_l0]
         self.flank = 0
         self.offset = 0.0
-        self._chi = (0.0, 0.0)
-        self._xi = [0.0, 0.0]
-        self._zeta = 0.0
+        self.last_lost_motion = math.nan
+        self.reversals = 0
+        self._history = [0.0] * len(self._history)
+        self._events = []
+        self._last_change = None
+        self._k = 0
+        self._integral = 0.0
 
     @property
     def theta_b(self) -> tuple[float, float, float]:
@@ -335,10 +419,14 @@ class MotionBacklashInverse:
         """Advance the piston offset toward the loaded flank's gap; return o_dot [rad/s]."""
         g = self.gains
         dt = self.period
+        previous = self.flank
         if tau_required > g.torque_hysteresis:
             self.flank = RIGHT
         elif tau_required < -g.torque_hysteresis:
             self.flank = LEFT
+        if previous != 0 and self.flank != previous:
+            self._events.append((self._k, self.flank, self._last_change))
+            self._last_change = self._k
         if self.flank == RIGHT:
             target = self.c[0] * DEG
         elif self.flank == LEFT:
@@ -348,18 +436,40 @@ class MotionBacklashInverse:
         limit = g.max_rate * dt
         step = max(-limit, min(limit, target - self.offset))
         self.offset += step
-        self._chi = (1.0 if self.flank == RIGHT else 0.0, 1.0 if self.flank == LEFT else 0.0)
         return step / dt
 
-    def adapt(self, error_deg: float) -> None:
-        """Update (c_r, c_l) with the tracking error e = theta - theta_d [deg]."""
-        xi = self._xi
-        used = (self.c[0], self.c[1])
-        if self.gains.adapt:
-            self.c = normalized_gradient_step(self.c, xi, self._zeta, error_deg,
-                                              self.gains.gamma, self._lower, self._upper)
-        a = self._a
-        b = self.gains.k_ag * (1.0 - a)
-        chi = self._chi
-        self._xi = [a * xi[0] + b * chi[0], a * xi[1] + b * chi[1]]
-        self._zeta = a * self._zeta + b * (used[0] * chi[0] + used[1] * chi[1])
+    def _integral_at(self, k: int) -> float:
+        return self._history[k % len(self._history)]
+
+    def observe(self, omega_error: float) -> None:
+        """Take this tick's w_r - w [rad/s]; at a reversal's window end, update the gap."""
+        self._integral += omega_error * self.period
+        k = self._k
+        self._history[k % len(self._history)] = self._integral
+        self._k = k + 1
+        events = self._events
+        if not events:
+            return
+        k_event, direction, k_previous = events[0]
+        first, end = k_event + self._edges[0], k_event + self._edges[-1]
+        if k < end:
+            return
+        events.pop(0)
+        if first < 0 or (k_previous is not None and k_previous + self._lag > first) or (
+                events and events[0][0] - self._lead < end):
+            return  # too early, or another reversal's lost motion falls in the window
+        at = self._integral_at
+        edges = [k_event + offset for offset in self._edges]
+        segments = [at(edges[i + 1]) - at(edges[i]) for i in range(len(edges) - 1)]
+        event = segments.pop(2)
+        baseline = sum(w * seg for w, seg in zip(self._weights, segments, strict=True))
+        lost = direction * (event - baseline) * RAD2DEG
+        self.last_lost_motion = lost
+        self.reversals += 1
+        if not self.gains.adapt:
+            return
+        g = self.gains
+        width = clip(self.c[0] - self.c[1] + g.gamma * lost, 0.0, 2.0 * g.c_max)
+        centre = 0.5 * (self.c[0] + self.c[1])
+        self.c = [clip(centre + 0.5 * width, 0.0, g.c_max),
+                  clip(centre - 0.5 * width, -g.c_max, 0.0)]

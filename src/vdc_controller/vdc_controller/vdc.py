@@ -331,7 +331,10 @@ def vdc_term_specs(placement: BsiPlacement) -> tuple[TermSpec, ...]:
         for i, (unit, meaning) in enumerate(zip(units, _THETA_B_MEANING, strict=True)))
     offset = TermSpec('backlash_offset', 'rad',
                       'piston lead o of the motion placement (0 otherwise)')
-    return (*_TERMS_HEAD, *theta_b, offset, *_ESTIMATE_TERMS)
+    lost = TermSpec('backlash_lost_motion', 'deg',
+                    'lost motion d L of the last reversal, > 0 while the gap is '
+                    'underestimated (MotionBacklashInverse); NaN otherwise')
+    return (*_TERMS_HEAD, *theta_b, offset, lost, *_ESTIMATE_TERMS)
 
 
 @dataclass(frozen=True)
@@ -352,6 +355,8 @@ class VdcOutput:
         saturated: the command hit the valve limit.
         theta_b: backlash inverse estimate (m c_r, m, m c_l), or None.
         backlash_offset: motion-placement offset [rad] (0 otherwise).
+        lost_motion: motion placement: the last reversal's lost motion [deg] (NaN otherwise
+            and before the first).
         estimates: the VDC parameter estimates.
     """
 
@@ -370,6 +375,7 @@ class VdcOutput:
     saturated: bool
     theta_b: tuple[float, float, float] | None
     backlash_offset: float
+    lost_motion: float
     estimates: Estimates
 
     def terms(self) -> dict[str, float]:
@@ -382,7 +388,8 @@ class VdcOutput:
                'flow_function': self.u_fd,
                'valve_inverse_feasible': 1.0 if self.feasible else 0.0,
                'theta_b_1': theta_b[0], 'theta_b_2': theta_b[1], 'theta_b_3': theta_b[2],
-               'backlash_offset': self.backlash_offset}
+               'backlash_offset': self.backlash_offset,
+               'backlash_lost_motion': self.lost_motion}
         for name, value in zip(ESTIMATE_NAMES, self.estimates, strict=True):
             out[f'estimate_{name}'] = value
         return out
@@ -465,6 +472,7 @@ class VdcController:
             f_pr=nan, f_p=nan, f_pr_dot=nan, u_fd=nan, feasible=False, saturated=False,
             theta_b=self._theta_b(),
             backlash_offset=motion.offset if motion is not None else 0.0,
+            lost_motion=motion.last_lost_motion if motion is not None else nan,
             estimates=self.estimates)
 
     def resume(self) -> None:
@@ -581,7 +589,7 @@ class VdcController:
             v = self._bsi.inverse(u_d)
             self._bsi.adapt(-error * RAD2DEG)
         elif motion is not None:
-            motion.adapt(-error * RAD2DEG)
+            motion.observe(omega_err)
         u = max(-g.u_max, min(g.u_max, v))
         if cfg.adaptation.enabled:
             # Desired-compensation regressors (reference signals in Y, module docstring).
@@ -608,4 +616,5 @@ class VdcController:
             tau_r=tau_r, f_pr=f_pr, f_p=f_p, f_pr_dot=f_pr_dot, u_fd=u_fd, feasible=feasible,
             saturated=abs(v) >= g.u_max, theta_b=self._theta_b(),
             backlash_offset=motion.offset if motion is not None else 0.0,
+            lost_motion=motion.last_lost_motion if motion is not None else math.nan,
             estimates=est)
