@@ -15,6 +15,7 @@ vdc_controller:
       k_fp: 6.0e-8                  # [m^2/(N s)] Table 4.1 (k_fp beta = 72 1/s pressure-force loop)
       k_x: 2.0e-2                   # [m] Table 4.1
       gma_sigma: 0.6                # [-] thesis (4.2)
+      velocity_window: 16           # [samples] estimate: least-squares velocity over 16 ms; (4.1) is 6. With the default sensor noise the command steps 0.022 V/period against 0.19 V at 6 (issue 11), for 5 ms more delay
       u_max: 10.0                   # [V] datasheet 4WRPEH
       force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (docs/derivations.md, tuning notes)
     model:
@@ -37,7 +38,7 @@ vdc_controller:
       dead_volume_a: 1.5e-4         # [m^3] estimate: as plant.yaml
       dead_volume_b: 1.5e-4         # [m^3] estimate: as plant.yaml
       transmission_ratio: 0.010535  # [m/rad] thesis 1.3: 2500 N m at 210 bar on A_A (3.64: u2 l0 / 2 pi)
-      min_gain: 1.0e-7              # [m^2/(s V)] estimate: floor of g+/g- when (3.65)-(3.66) fail, 0.05 % of nominal
+      min_gain: 1.0e-3              # [m^2/(s V)] estimate: g_min of the damped inverse (valve_inverse.invert), 16 % of g+ at 50/50 bar; no saturation pulses on the 2 Hz chirp (docs/derivations.md)
       voltage_limit: 10.0           # [V] datasheet 4WRPEH
     bsi:
       theta_b0: [0.05, 0.25, -0.05]  # [V, -, V] thesis 4.4.2 (0.05, 0.25, 0.05); third sign fixed: c_l <= 0 (2.61)

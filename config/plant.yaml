@@ -56,7 +56,7 @@ hydraulic_plant_sim:
     encoder_counts_per_rev: 4096    # [-] thesis 4.1: +-0.0878 deg (<= 12 bit) -> 360/4096 = 0.0879 deg
     pressure_range_max: 2.5e+7       # [Pa] thesis 4.1: Trafag NAH 8253, 0-250 bar
     pressure_resolution: 2.5e+4      # [Pa] thesis 4.1: 0.25 bar
-    angle_noise_std: 0.0            # [rad] estimate: quantisation dominates; noise off by default
-    pressure_noise_std: 0.0         # [Pa] estimate: noise off by default
+    angle_noise_std: 3.8e-4         # [rad] estimate: a quarter count; an incremental encoder has no analog noise, only edge jitter from vibration (issue 11)
+    pressure_noise_std: 2.5e+4      # [Pa] estimate: 0.25 bar = 0.1 % FS, the random part of the Trafag NAH 8253's +-0.3 % FS accuracy (the rest is static), one resolution step
     noise_seed: 0                   # [-] estimate: fixed seed for reproducible runs
     max_substep: 5.0e-5             # [s] estimate: RK4 sub-step, validated against solve_ivp (Radau) in test_model.py

@@ -93,8 +93,8 @@ class PlantParams:
     encoder_counts_per_rev: int = 4096  # 12 bit: 360/4096 = 0.0879 deg
     pressure_range_max: float = 250.0 * BAR  # [Pa]
     pressure_resolution: float = 0.25 * BAR  # [Pa]
-    angle_noise_std: float = 0.0  # [rad]
-    pressure_noise_std: float = 0.0  # [Pa]
+    angle_noise_std: float = 3.8e-4  # [rad], a quarter count (config/plant.yaml: estimate)
+    pressure_noise_std: float = 2.5e4  # [Pa], 0.1 % FS (config/plant.yaml: estimate)
     noise_seed: int = 0
     # Integrator.
     max_substep: float = 5.0e-5  # RK4 sub-step bound [s]

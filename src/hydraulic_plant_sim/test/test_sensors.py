@@ -6,9 +6,11 @@ import pytest
 
 from hydraulic_plant_sim import HydraulicPlant, PlantError, PlantParams, SensorModel
 
+QUIET = {'angle_noise_std': 0.0, 'pressure_noise_std': 0.0}
+
 
 def test_encoder_counts_floor_of_angle(params):
-    sensors = SensorModel(params)
+    sensors = SensorModel(params.replace(**QUIET))
     q = 2 * math.pi / 4096
     assert sensors.encoder_counts(0.0) == 0
     assert sensors.encoder_counts(0.999 * q) == 0
@@ -19,7 +21,7 @@ def test_encoder_counts_floor_of_angle(params):
 
 
 def test_pressure_range_and_resolution(params):
-    sensors = SensorModel(params)
+    sensors = SensorModel(params.replace(**QUIET))
     assert sensors.pressure(-3e5) == 0.0
     assert sensors.pressure(300e5) == 250e5
     assert sensors.pressure(50.1e5) == pytest.approx(50.0e5)

@@ -63,6 +63,17 @@ def test_oscillation_metrics_on_known_signals():
     assert oscillation_metrics(t, np.zeros_like(t))[0] == 0.0
 
 
+@pytest.mark.parametrize('rate', [-0.3, 0.1])
+def test_noise_on_the_oscillation_makes_no_peaks_of_its_own(rate):
+    # A quarter-count of encoder noise on a 0.5 deg oscillation (the Z-N experiment's).
+    t = np.arange(0.0, 6.0, 1e-3)
+    noise = np.random.default_rng(0).normal(0.0, 3.8e-4, t.size)
+    signal = math.radians(0.5) * np.exp(rate * t) * np.sin(2 * math.pi * t / 0.4) + noise
+    ratio, period = oscillation_metrics(t, signal)
+    assert period == pytest.approx(0.4, rel=2e-2)
+    assert ratio == pytest.approx(math.exp(rate * 0.4), rel=5e-2)
+
+
 def test_critical_gain_search_finds_the_boundary():
     # Synthetic loop: decay rate (k - 3) / 10 per second, period 0.5 s.
     t = np.arange(0.0, 12.0, 1e-3)

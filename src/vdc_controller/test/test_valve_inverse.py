@@ -37,11 +37,38 @@ def test_flow_function_is_branch_gain_times_voltage():
     assert y[0] == pytest.approx(vi.signed_sqrt(p_s - p_a, 2e5) / LENGTHS[0] * 2.0)
 
 
-def test_infeasible_branch_is_flagged_and_bounded():
+def test_infeasible_branch_is_flagged_and_closes_the_valve():
     # p_A at supply and p_B at tank: no positive flow function can be produced.
     s, feasible = vi.invert(1e-3, 1e7, 0.0, 1e7, LENGTHS, MODEL)
     assert not feasible
-    assert s == pytest.approx(1e-3 / MODEL.min_gain)
+    assert s == 0.0
+    # p_A above supply (intensification): g+ < 0, a positive valve would empty A into P.
+    g_pos, _ = vi.branch_gains(1.08e7, 1e5, 1e7, LENGTHS, MODEL)
+    assert g_pos < 0.0
+    assert vi.invert(1e-3, 1.08e7, 1e5, 1e7, LENGTHS, MODEL) == (0.0, False)
+
+
+@given(u_fd=st.floats(-0.05, 0.05), p_a=st.floats(0.0, 2.5e7), p_b=st.floats(0.0, 2.5e7),
+       p_s=st.floats(5e6, 2.1e7))
+def test_the_command_is_bounded_and_of_the_demands_sign_at_any_pressure(u_fd, p_a, p_b, p_s):
+    s, feasible = vi.invert(u_fd, p_a, p_b, p_s, LENGTHS, MODEL)
+    assert abs(s) <= abs(u_fd) / MODEL.min_gain * (1.0 + 1e-12)
+    assert s == 0.0 or math.copysign(1.0, s) == math.copysign(1.0, u_fd)
+    # Where it moves the valve, the flow function it produces has the demand's sign.
+    u_f = vi.flow_function(s, p_a, p_b, p_s, LENGTHS, MODEL)
+    assert u_f * u_fd >= 0.0
+
+
+def test_the_damped_inverse_is_continuous_at_the_gain_floor():
+    # Sweep p_A toward and past p_s with p_B at tank: g+ falls through g_min to below 0.
+    u_fd, p_s = 2e-3, 1e7
+    previous = None
+    for p_a in [p_s * (0.90 + 0.0001 * i) for i in range(2000)]:
+        s, _ = vi.invert(u_fd, p_a, 0.0, p_s, LENGTHS, MODEL)
+        if previous is not None:
+            assert abs(s - previous) < 0.05  # V per 1 kPa step: no jump to the limit
+        previous = s
+    assert previous == 0.0
 
 
 def test_signed_sqrt_without_laminar_region_is_the_thesis_function():

@@ -200,22 +200,43 @@ class ZieglerNicholsResult:
     trials: tuple[tuple[float, float], ...]
 
 
-def oscillation_metrics(t: Sequence[float], y: Sequence[float]) -> tuple[float, float]:
+def oscillation_metrics(t: Sequence[float], y: Sequence[float],
+                        hysteresis: float = 0.1) -> tuple[float, float]:
     """Growth ratio of successive peak amplitudes and mean period of an oscillation.
 
-    The signal's mean over the analysed window is removed; peaks are local maxima of the
-    deviation. Returns (ratio, period); ratio > 1 means a growing oscillation. With fewer
-    than three peaks the ratio is 0 (decayed) and the period NaN.
+    The signal's mean over the analysed window is removed. A peak is the maximum of the
+    deviation over one excursion above +h, an excursion ending when the deviation falls
+    below -h, with h = ``hysteresis`` times the largest |deviation|: sensor noise riding on
+    the oscillation (or left after it decayed) makes no peaks of its own; the largest is
+    taken over the samples so far, so a growing oscillation's small first peaks count.
+
+    Returns:
+    (ratio, period); ratio > 1 means a growing oscillation. With fewer than three peaks the
+    ratio is 0 (decayed) and the period NaN.
     """
     n = len(y)
     mean = sum(y) / n
     dev = [v - mean for v in y]
-    peaks = [i for i in range(1, n - 1) if dev[i] > dev[i - 1] and dev[i] >= dev[i + 1]
-             and dev[i] > 0.0]
-    if len(peaks) < 3:
+    largest = 0.0
+    peaks: list[int] = []
+    best: int | None = None
+    for i, v in enumerate(dev):
+        largest = max(largest, abs(v))
+        band = hysteresis * largest
+        if best is None:
+            if v > band:
+                best = i
+        elif v > dev[best]:
+            best = i
+        elif v < -band:
+            peaks.append(best)
+            best = None
+    if best is not None and best < n - 1:
+        peaks.append(best)
+    if len(peaks) < 3 or largest <= 0.0:
         return 0.0, math.nan
     amps = [dev[i] for i in peaks]
-    ratios = [amps[i + 1] / amps[i] for i in range(len(amps) - 1) if amps[i] > 0.0]
+    ratios = [amps[i + 1] / amps[i] for i in range(len(amps) - 1)]
     ratio = math.exp(sum(math.log(max(float(r), 1e-12)) for r in ratios) / len(ratios))
     period = float(t[peaks[-1]] - t[peaks[0]]) / (len(peaks) - 1)
     return ratio, period

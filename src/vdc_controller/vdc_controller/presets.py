@@ -127,6 +127,10 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
                                   'numbers')
         return tuple(_coerce(f'{name}[{i}]', v, d) for i, (v, d) in
                      enumerate(zip(value, default, strict=False)))
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ControllerError(f'{name} = {value!r}: must be an integer')
+        return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ControllerError(f'{name} = {value!r}: must be a number')
     return float(value)

@@ -10,22 +10,36 @@ from vdc_controller.errors import ControllerError
 # term as x(5T); it is x(kT - 5T). The weights are twice the deviations of the sample times
 # from their mean, so (4.1) is the least-squares slope over six samples: exact on any ramp.
 HS_DENOMINATOR = 35.0
+#: The window of (4.1) [samples].
+HS_WINDOW = 6
 
 
 class HarrisonStotenDerivative:
-    """x_dot(kT) = (5x_k + 3x_(k-1) + x_(k-2) - x_(k-3) - 3x_(k-4) - 5x_(k-5)) / (35 T).
+    """Least-squares slope over the last N samples; N = 6 is (4.1).
 
-    Until six samples are in, the missing ones repeat the first sample, so the estimate
-    starts at zero instead of with a spike. The estimate is the slope at the window centre,
-    2.5 T in the past.
+    x_dot(kT) = sum_i (N - 1 - 2 i) x(k - i) / (T N (N^2 - 1) / 6),  i = 0 .. N - 1
+
+    For N = 6 the weights are 5, 3, 1, -1, -3, -5 and the denominator 35 T, as (4.1). The
+    estimate is the slope at the window centre, (N - 1) T / 2 in the past. A longer window
+    trades delay for noise: white noise of std s on x gives a slope of std
+    s sqrt(12 / (N (N^2 - 1))) / T, so N = 20 has 0.11 times the noise of N = 6 and
+    9.5 ms instead of 2.5 ms of delay at T = 1 ms.
+
+    Until N samples are in, the missing ones repeat the first sample, so the estimate starts
+    at zero instead of with a spike.
     """
 
-    def __init__(self) -> None:
-        self._window: deque[float] = deque(maxlen=6)
+    def __init__(self, window: int = HS_WINDOW) -> None:
+        if isinstance(window, bool) or not isinstance(window, int) or window < 2:
+            raise ControllerError(f'derivative window = {window!r}: must be an integer >= 2')
+        self.window = window
+        self._weights = tuple(float(window - 1 - 2 * i) for i in range(window))
+        self._denominator = window * (window * window - 1) / 6.0
+        self._samples: deque[float] = deque(maxlen=window)
 
     def reset(self) -> None:
         """Forget all samples."""
-        self._window.clear()
+        self._samples.clear()
 
     def update(self, x: float, dt: float) -> float:
         """Add sample ``x`` and return the derivative estimate [unit of x per s].
@@ -35,13 +49,14 @@ class HarrisonStotenDerivative:
         """
         if not dt > 0.0:
             raise ControllerError(f'sample time dt = {dt!r} must be > 0')
-        window = self._window
-        if not window:
-            window.extend([x] * 6)
-        window.appendleft(x)
-        w = window
-        total = (5.0 * w[0] + 3.0 * w[1] + w[2] - w[3] - 3.0 * w[4] - 5.0 * w[5])
-        return total / (HS_DENOMINATOR * dt)
+        samples = self._samples
+        if not samples:
+            samples.extend([x] * self.window)
+        samples.appendleft(x)
+        total = 0.0
+        for w, value in zip(self._weights, samples, strict=True):
+            total += w * value
+        return total / (self._denominator * dt)
 
 
 class GmaFilter:

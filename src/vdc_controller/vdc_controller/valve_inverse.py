@@ -26,8 +26,8 @@ keep the sign of u_fd, the branch can be chosen from u_fd itself (the thesis's (
 it with eps(-u_fd); in its sign convention u_f < 0 means s > 0).
 
 When a condition fails (for example p_A >= p_s and p_B <= p_r while u_fd > 0: no flow can
-be produced), the gain is floored at ``min_gain`` and the result is flagged, so the command
-stays finite and bounded.
+be produced) ``invert`` damps the inverse to the closed valve and flags the result, so the
+command stays bounded and never has the wrong sign.
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ class ValveModel:
         area_a, area_b: A_A, A_B [m^2], Table B.3.
         dead_volume_a, dead_volume_b: [m^3].
         transmission_ratio: r [m/rad].
-        min_gain: floor of g+ and g- [m^2/(s V)].
+        min_gain: g_min, below which the inverse is damped (``invert``) [m^2/(s V)].
         voltage_limit: valve input range [V].
     """
 
@@ -76,7 +76,7 @@ class ValveModel:
     dead_volume_a: float = 1.5e-4
     dead_volume_b: float = 1.5e-4
     transmission_ratio: float = 0.010535
-    min_gain: float = 1.0e-7
+    min_gain: float = 1.0e-3
     voltage_limit: float = 10.0
     #: Valid range of each field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
@@ -139,15 +139,33 @@ def branch_gains(p_a: float, p_b: float, p_s: float, lengths: tuple[float, float
 
 def invert(u_fd: float, p_a: float, p_b: float, p_s: float, lengths: tuple[float, float],
            model: ValveModel) -> tuple[float, bool]:
-    """Valve voltage s giving u_f = u_fd, (3.61).
+    """Valve voltage s giving u_f = u_fd, (3.61), bounded where the valve cannot deliver.
+
+    With g the gain of u_fd's branch (g+ for u_fd >= 0, g- otherwise) and g_min =
+    ``model.min_gain``::
+
+        s = u_fd / g                if g >= g_min     (3.61), exact
+            u_fd g / g_min^2        if 0 < g < g_min  (damped)
+            0                       if g <= 0
+
+    Near and above the supply pressure (p_A -> p_s while decelerating, pressure
+    intensification) g+ -> 0 and then < 0: opening the valve positively would push oil
+    from A back into the supply, so no positive s raises u_f, and the best a positive
+    demand can get is the closed valve. (3.61) as printed divides by the vanishing g and
+    drives the valve to its limit with the wrong effect. The middle branch is the
+    minimiser of (g s - u_fd)^2 + (g_min^2 - g^2) s^2, a damped least-squares inverse
+    whose damping vanishes at g = g_min, so s is continuous in g, keeps u_fd's sign (or
+    is 0) and |s| <= |u_fd| / g_min everywhere.
 
     Returns:
         ``(s, feasible)``: ``feasible`` is False when the branch's condition (3.65) or
-        (3.66) failed and its gain was floored at ``model.min_gain``.
+        (3.66), g >= g_min, failed.
     """
     g_pos, g_neg = branch_gains(p_a, p_b, p_s, lengths, model)
     gain = g_pos if u_fd >= 0.0 else g_neg
-    feasible = gain > model.min_gain
-    if not feasible:
-        gain = model.min_gain
-    return u_fd / gain, feasible
+    g_min = model.min_gain
+    if gain >= g_min:
+        return u_fd / gain, True
+    if gain > 0.0:
+        return u_fd * gain / (g_min * g_min), False
+    return 0.0, False

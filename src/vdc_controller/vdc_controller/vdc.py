@@ -157,6 +157,8 @@ class VdcGains:
         k_fp: pressure-force feedback [m^2/(N s)].
         k_x: piston velocity feedback [m].
         gma_sigma: sigma of the pressure GMA filter (4.2).
+        velocity_window: samples of the least-squares shaft velocity; 6 is (4.1)
+            (``signal.HarrisonStotenDerivative``) [-].
         u_max: valve command limit [V].
         force_rate_source: what the Harrison-Stoten derivative f_pr_dot is taken of:
             'required' differentiates f_pr itself (the thesis's wording); 'reference'
@@ -169,16 +171,21 @@ class VdcGains:
     k_fp: float = 6.0e-8
     k_x: float = 2.0e-2
     gma_sigma: float = 0.6
+    velocity_window: int = 16
     u_max: float = 10.0
     force_rate_source: ForceRateSource = ForceRateSource.REFERENCE
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         'lam': POSITIVE, 'k_fp': POSITIVE, 'u_max': POSITIVE, 'k_v': NON_NEGATIVE,
-        'k_x': NON_NEGATIVE, 'gma_sigma': Range(0.0, 1.0, lo_open=True, finite_word=False)}
+        'k_x': NON_NEGATIVE, 'gma_sigma': Range(0.0, 1.0, lo_open=True, finite_word=False),
+        'velocity_window': Range(2.0, 1000.0)}
 
     def validate(self) -> VdcGains:
         """Raise ControllerError naming an invalid gain and its range."""
         check_fields(self, self.RANGES, 'vdc.', ControllerError)
+        if isinstance(self.velocity_window, bool) or not isinstance(self.velocity_window, int):
+            raise ControllerError(f'vdc.velocity_window = {self.velocity_window!r}: must be an '
+                                  'integer')
         if self.force_rate_source not in FORCE_RATE_SOURCES:
             raise ControllerError(f'vdc.force_rate_source = {self.force_rate_source!r}: '
                                   f'must be one of {FORCE_RATE_SOURCES}')
@@ -418,7 +425,7 @@ class VdcController:
         self._period = period
         self._placement = BsiPlacement(config.bsi_placement)
         self._terms = vdc_term_specs(self._placement)
-        self._hs_theta = HarrisonStotenDerivative()
+        self._hs_theta = HarrisonStotenDerivative(config.gains.velocity_window)
         self._hs_force = HarrisonStotenDerivative()
         sigma = config.gains.gma_sigma
         self._gma = (GmaFilter(sigma), GmaFilter(sigma), GmaFilter(sigma))
@@ -505,6 +512,8 @@ class VdcController:
         self.config = config
         for gma in self._gma:
             gma.sigma = config.gains.gma_sigma
+        if config.gains.velocity_window != self._hs_theta.window:
+            self._hs_theta = HarrisonStotenDerivative(config.gains.velocity_window)
         if self._bsi is not None:
             self._bsi.retune(config.bsi)
         if self._motion_bsi is not None:

@@ -20,9 +20,24 @@ def sine_log(theta_b: bool) -> RunLog:
     return RunLog.from_mapping(columns)
 
 
+def test_the_true_error_and_the_command_step_are_measured():
+    t = np.arange(0.0, 30.0, 1e-3)
+    theta_d = np.radians(12.0 + 10.0 * np.sin(t))
+    u = np.where(np.arange(t.size) % 2 == 0, 0.1, -0.1)  # a 0.2 V step every period
+    log = RunLog.from_mapping({'t': t, 'theta_d': theta_d, 'theta': theta_d,
+                               'theta_true': theta_d - np.radians(0.3) * np.cos(t), 'u': u,
+                               'saturated': np.zeros_like(t)})
+    entry = report.summarize(log)
+    assert entry['steady_max_abs_error_true_deg'] == pytest.approx(0.3, rel=1e-4)
+    assert entry['steady_max_abs_error_deg'] == 0.0
+    assert entry['mean_command_step_v'] == pytest.approx(0.2)
+
+
 def test_summary_entry_keys_in_order():
     entry = report.summarize(sine_log(theta_b=True))
-    assert list(entry) == [*report.SUMMARY_KEYS, 'max_velocity_deg_s']
+    assert list(entry) == [*report.SUMMARY_KEYS, 'max_velocity_deg_s',
+                           'steady_max_abs_error_true_deg', 'mean_command_step_v']
+    assert math.isnan(entry['steady_max_abs_error_true_deg'])  # no true angle in the log
     assert entry['steady_max_abs_error_deg'] == pytest.approx(0.5, rel=1e-4)
     assert entry['valve_saturation_fraction'] == pytest.approx(0.1, abs=1e-3)
     assert entry['theta_b_final'] == [0.2, 1.0, -0.1]

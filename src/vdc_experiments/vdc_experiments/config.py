@@ -160,12 +160,24 @@ def trajectory_parameters(path: Path | str | None = None) -> dict[str, Any]:
     return _own(load_node_parameters(path, 'trajectory_gen'))
 
 
-def reference_profile(path: Path | str | None = None) -> Profile:
-    """The profile selected in ``config/trajectory.yaml`` (or ``path``), validated."""
+def reference_profile(path: Path | str | None = None, kind: str | None = None,
+                      overrides: dict[str, Any] | None = None) -> Profile:
+    """The profile of ``config/trajectory.yaml`` (or ``path``), validated.
+
+    Args:
+        path: the trajectory parameter file.
+        kind: a profile kind instead of the file's ``profile`` (its section's values are
+            used).
+        overrides: profile parameters replacing the file's, by name (e.g. ``frequency``).
+
+    Raises:
+        ProfileError: for an unknown kind or parameter, or an invalid value.
+    """
     flat = trajectory_parameters(path)
-    kind = flat.get('profile', 'sine')
+    kind = str(flat.get('profile', 'sine')) if kind is None else kind
     prefix = f'{kind}.'
-    params = {k[len(prefix):]: (tuple(v) if isinstance(v, list) else v)
-              for k, v in flat.items() if k.startswith(prefix)}
-    return make_profile(str(kind), **params)
+    params = {k[len(prefix):]: v for k, v in flat.items() if k.startswith(prefix)}
+    params.update(overrides or {})
+    return make_profile(kind, **{k: (tuple(v) if isinstance(v, list) else v)
+                                 for k, v in params.items()})
 

@@ -19,11 +19,14 @@ import multiprocessing
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from hydraulic_plant_sim import HydraulicPlant
+from trajectory_gen import Profile
 from vdc_common.runlog import RunLog
 from vdc_controller import registry
 from vdc_experiments import closed_loop, config
@@ -80,8 +83,24 @@ def _progress_printer(name: str, duration: float) -> closed_loop.Progress:
     return report
 
 
+@dataclass(frozen=True)
+class ProfileSpec:
+    """A reference profile: its kind and parameter overrides on top of trajectory.yaml."""
+
+    kind: str | None = None
+    overrides: dict[str, Any] = field(default_factory=dict)
+
+
+def make_profile(spec: ProfileSpec | None) -> Profile:
+    """The profile of ``spec``; None is the one trajectory.yaml selects (the thesis sine)."""
+    if spec is None:
+        return config.reference_profile()
+    return config.reference_profile(kind=spec.kind, overrides=spec.overrides)
+
+
 def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
-            quiet: bool = False, plant_overrides: dict[str, Any] | None = None
+            quiet: bool = False, plant_overrides: dict[str, Any] | None = None,
+            profile_spec: ProfileSpec | None = None
             ) -> tuple[str, dict[str, Any], RunLog, float]:
     """Simulate one run; return its name, summary entry, log and wall time [s]."""
     flat = config.controller_parameters()
@@ -90,7 +109,7 @@ def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
     params = config.plant_params()
     if plant_overrides:
         params = params.replace(**plant_overrides)
-    profile = config.reference_profile()
+    profile = make_profile(profile_spec)
     plant = HydraulicPlant(params, theta0=profile(0.0)[0], period=dt)
     progress = None if quiet else _progress_printer(spec.name, duration)
     start = time.perf_counter()
@@ -107,21 +126,22 @@ def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
 
 def run_experiment(duration: float, out: Path, dt: float | None = None,
                    runs: Sequence[RunSpec] | None = None, workers: int = 2, plots: bool = True,
-                   quiet: bool = False, plant_overrides: dict[str, Any] | None = None
-                   ) -> dict[str, dict[str, Any]]:
+                   quiet: bool = False, plant_overrides: dict[str, Any] | None = None,
+                   profile_spec: ProfileSpec | None = None) -> dict[str, dict[str, Any]]:
     """Run ``runs`` for ``duration`` s each; write summary, table, logs and figures.
 
     ``dt`` defaults to ``control_period`` of ``config/common.yaml``; ``runs`` to
     ``default_runs()``: every law registered by now, and the variants.
 
     ``plant_overrides`` changes plant parameters (by ``PlantParams`` field name) for a
-    sensitivity study; the controllers keep their configured models.
+    sensitivity study; the controllers keep their configured models. ``profile_spec``
+    replaces the reference (default: trajectory.yaml's, the thesis sine).
     """
     dt = config.common_parameters()['control_period'] if dt is None else dt
     runs = default_runs() if runs is None else runs
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    jobs = [(spec, duration, dt, out, quiet, plant_overrides) for spec in runs]
+    jobs = [(spec, duration, dt, out, quiet, plant_overrides, profile_spec) for spec in runs]
     if workers > 1:
         with multiprocessing.get_context('fork').Pool(workers) as pool:
             results = pool.starmap(run_one, jobs)
@@ -155,17 +175,22 @@ def run_experiment(duration: float, out: Path, dt: float | None = None,
     return summary
 
 
-def _parse_value(text: str) -> bool | int | float | str:
-    """'true'/'false', an integer or a float; anything else stays a string."""
-    lowered = text.strip().lower()
-    if lowered in ('true', 'false'):
-        return lowered == 'true'
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
+def parse_value(text: str) -> Any:
+    """'true'/'false', an integer, a float or a YAML list; anything else stays a string."""
+    value = yaml.safe_load(text)
+    return value if isinstance(value, (bool, int, float, list)) else text
+
+
+def parse_assignments(parser: argparse.ArgumentParser, option: str,
+                      items: Sequence[str]) -> dict[str, Any]:
+    """``{NAME: value}`` of repeated ``NAME=VALUE`` options, or a usage error."""
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, value = item.partition('=')
+        if not sep or not name:
+            parser.error(f'{option} {item!r}: expected NAME=VALUE')
+        out[name] = parse_value(value)
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -183,13 +208,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--set-plant', action='append', default=[], metavar='NAME=VALUE',
                         help='override a plant parameter (repeatable), e.g. '
                         'supply_pressure=5e6')
+    parser.add_argument('--set-controller', action='append', default=[],
+                        metavar='NAME=VALUE',
+                        help='override a controller parameter of every run (repeatable), '
+                        'e.g. motion_bsi.c_r0=0.0')
+    parser.add_argument('--profile', default=None,
+                        help="reference profile kind (default: trajectory.yaml's, the "
+                        'thesis sine): sine, step, smooth_step, chirp, multisine')
+    parser.add_argument('--set-profile', action='append', default=[], metavar='NAME=VALUE',
+                        help='override a profile parameter (repeatable), e.g. frequency=3.0')
     args = parser.parse_args(argv)
-    overrides: dict[str, Any] = {}
-    for item in args.set_plant:
-        name, sep, value = item.partition('=')
-        if not sep:
-            parser.error(f'--set-plant {item!r}: expected NAME=VALUE')
-        overrides[name] = _parse_value(value)
+    overrides = parse_assignments(parser, '--set-plant', args.set_plant)
+    controller = parse_assignments(parser, '--set-controller', args.set_controller)
+    profile_spec = None
+    if args.profile is not None or args.set_profile:
+        profile_spec = ProfileSpec(args.profile,
+                                   parse_assignments(parser, '--set-profile', args.set_profile))
+        try:
+            make_profile(profile_spec)
+        except ValueError as exc:
+            parser.error(f'--profile/--set-profile: {exc}')
     runs = default_runs()
     if args.only:
         wanted = args.only.split(',')
@@ -197,6 +235,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         if unknown:
             parser.error(f'--only: unknown runs {unknown}; known: {[s.name for s in runs]}')
         runs = tuple(spec for spec in runs if spec.name in wanted)
+    if controller:
+        runs = tuple(replace(spec, overrides={**spec.overrides, **controller}) for spec in runs)
+        try:
+            for spec in runs:
+                registry.make_law(spec.law, {**config.controller_parameters(),
+                                             **spec.overrides}, 1e-3)
+        except ValueError as exc:
+            parser.error(f'--set-controller: {exc}')
     if not (args.duration > 0.0 and math.isfinite(args.duration)):
         parser.error('--duration must be a positive number of seconds')
     if args.dt is not None and not 0.0 < args.dt <= 0.01:
@@ -208,7 +254,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as exc:
         parser.error(f'--set-plant: {exc}')
     run_experiment(args.duration, args.out, args.dt, runs=runs, workers=max(1, args.workers),
-                   plots=not args.no_plots, plant_overrides=overrides or None)
+                   plots=not args.no_plots, plant_overrides=overrides or None,
+                   profile_spec=profile_spec)
     return 0
 
 

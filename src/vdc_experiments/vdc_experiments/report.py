@@ -12,6 +12,8 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
 from vdc_common.runlog import RunLog
 from vdc_experiments.metrics import tracking_metrics
 
@@ -25,7 +27,7 @@ Summary = Mapping[str, Mapping[str, Any]]
 
 
 def summarize(log: RunLog, steady_window: float = 20.0) -> dict[str, Any]:
-    """Summary entry of one run: ``SUMMARY_KEYS``, then ``max_velocity_deg_s``.
+    """Summary entry of one run: ``SUMMARY_KEYS``, ``max_velocity_deg_s``, ``command_metrics``.
 
     ``theta_b_final`` is the last backlash-inverse estimate, or None for a law without one.
     """
@@ -37,7 +39,27 @@ def summarize(log: RunLog, steady_window: float = 20.0) -> dict[str, Any]:
     entry: dict[str, Any] = {key: metrics[key] for key in SUMMARY_KEYS[:-1]}
     entry['theta_b_final'] = theta_b
     entry['max_velocity_deg_s'] = metrics['max_velocity_deg_s']
+    entry.update(command_metrics(log, steady_window))
     return entry
+
+
+def command_metrics(log: RunLog, steady_window: float = 20.0) -> dict[str, float]:
+    """Steady-window figures beyond the encoder's view.
+
+    Returns:
+        ``steady_max_abs_error_true_deg``: max |theta_d - theta_true| [deg], the plant's
+        true angle (NaN when the log has none, as a bag of a rig), free of the encoder's
+        quantisation and noise; ``mean_command_step_v``: mean |u(k) - u(k-1)| [V], the
+        valve command's chatter.
+    """
+    steady = log.t >= log.t[-1] - steady_window
+    true_error = np.abs(np.degrees(log.theta_d[steady] - log.theta_true[steady]))
+    u = log.u[steady]
+    return {
+        'steady_max_abs_error_true_deg': (float(np.max(true_error))
+                                          if np.all(np.isfinite(true_error)) else math.nan),
+        'mean_command_step_v': float(np.mean(np.abs(np.diff(u)))) if len(u) > 1 else 0.0,
+    }
 
 
 def format_table(summary: Summary) -> str:
