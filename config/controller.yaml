@@ -62,9 +62,14 @@ vdc_controller:
       torque_hysteresis: 5.0        # [N m] estimate: 2 % of the peak gravity torque
       adapt: true                   # thesis 4.4.2: adaptive
     adaptation:
-      rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: mechanical and friction estimates only; fluid/valve off (docs/derivations.md: noise-driven drift)
-      lower_ratio: 0.5              # [-] estimate: P-function bounds at 50 % of nominal
-      upper_ratio: 1.5              # [-] estimate: and 150 %
+      method: least_squares         # [-] issue 11: J, mgl, T_C, b from the pressure torque (identification.py); p_function is chapter 3's (2.24)
+      rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: P-function gains; the first four for method p_function only; fluid/valve off (docs/derivations.md: noise-driven drift)
+      lower_ratio: 0.2              # [-] estimate: bounds at 20 % of nominal
+      upper_ratio: 4.0              # [-] estimate: and 400 %, wide enough for friction x2 on a friction model already 0.67x the rig nominal (issue 11)
+      filter_bandwidth: 6.2831853   # [rad/s] estimate: 1 Hz, above the references' content; 2 Hz doubled the inertia bias from encoder noise (-5.8 % against -0.9 %, docs/derivations.md)
+      decimation: 10                # [-] estimate: 100 Hz updates, the filtered signals carry nothing faster
+      prior_std: 0.5                # [-] estimate: the nominal model within +-50 % (1 sigma)
+      torque_noise_std: 60.0        # [N m] estimate: the filtered residual is correlated over ~0.3 s, so 60 rather than its 13 N m rms (docs/derivations.md)
     supervisor:
       stale_timeout: 0.02           # [s] issue 6: no encoder or pressure message for 20 ms -> 0 V
       check_period: 0.002           # [s] estimate: age check every 2 periods; reaction <= 22 ms

@@ -31,8 +31,8 @@ trajectory_gen:
       f0: 0.1                       # [Hz] estimate
       f1: 2.0                       # [Hz] estimate: below the 4.5 Hz hydraulic resonance
       sweep_time: 60.0              # [s] estimate
-    multisine:
-      amplitudes: [0.06981317, 0.034906585, 0.017453293]  # [rad] estimate: 4, 2, 1 deg
-      frequencies: [0.1, 0.3, 0.7]  # [Hz] estimate
-      phases: [0.0, 1.0, 2.0]       # [rad] estimate
-      bias: 0.20943951              # [rad] estimate: the sine's bias
+    multisine:                      # issue 11: the thesis sine (4.9) plus a 1 deg, 1 Hz excitation, which separates J from mgl (vdc_controller/identification.py)
+      amplitudes: [0.17453293, 0.017453293]  # [rad] thesis (4.9): 10 deg; estimate: 1 deg of excitation, 0.11 rad/s and 0.69 rad/s^2 on top of the sine
+      frequencies: [0.15915494, 1.0]  # [Hz] thesis (4.9): 1 rad/s; estimate: 1 Hz, where J w^2 / mgl = 4, against 0.1 at the sine's 1 rad/s
+      phases: [0.0, 0.0]            # [rad] estimate: both start at the bias (moving, 0.28 rad/s, as the thesis sine does)
+      bias: 0.20943951              # [rad] thesis (4.9): 12 deg

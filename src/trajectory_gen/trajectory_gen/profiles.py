@@ -200,9 +200,9 @@ class MultiSine:
         bias: [rad].
     """
 
-    amplitudes: tuple[float, ...] = (4.0 * DEG, 2.0 * DEG, 1.0 * DEG)
-    frequencies: tuple[float, ...] = (0.1, 0.3, 0.7)
-    phases: tuple[float, ...] = (0.0, 1.0, 2.0)
+    amplitudes: tuple[float, ...] = (10.0 * DEG, 1.0 * DEG)
+    frequencies: tuple[float, ...] = (0.5 / math.pi, 1.0)
+    phases: tuple[float, ...] = (0.0, 0.0)
     bias: float = 12.0 * DEG
 
     def validate(self) -> MultiSine:

@@ -140,9 +140,9 @@ def test_motion_gaps_stay_in_their_box(steps):
     gains = MotionBacklashGains(gamma=1.9, lead_window=0.005, lag_window=0.01,
                                 baseline_window=0.01)
     inv = MotionBacklashInverse(gains, 1e-3)
-    for tau, omega_error in steps:
+    for tau, error in steps:
         inv.offset_rate(tau)
-        inv.observe(omega_error)
+        inv.observe(error, 5.0)
         assert 0.0 <= inv.c[0] <= gains.c_max
         assert -gains.c_max <= inv.c[1] <= 0.0
 
@@ -163,17 +163,18 @@ def test_the_baseline_weights_integrate_any_cubic_exactly(coefficients):
     assert baseline == pytest.approx(integral(edges[2], edges[3]), rel=1e-9, abs=1e-6)
 
 
-def reversal_run(inv, direction, lost_rad, smooth, t_reversal=2.0, duration=5.0):
-    """Feed a flank change at t_reversal and a lost-motion pulse of area lost_rad after it.
+def reversal_run(inv, direction, lost_rad, smooth, t_reversal=2.0, duration=5.0, lam=0.0):
+    """Feed a flank change at t_reversal and a lost motion of lost_rad after it.
 
-    omega_err = smooth(t) + a 0.1 s rectangular pulse starting 0.05 s after the change.
+    The error e = theta_d - theta is smooth(t) plus a ramp from 0 to lost_rad over
+    0.05-0.15 s after the change, the step that lost motion leaves when lambda = 0.
     """
     dt = inv.period
     for k in range(int(round(duration / dt))):
         t = k * dt
         inv.offset_rate(-direction * 100.0 if t < t_reversal else direction * 100.0)
-        pulse = lost_rad / 0.1 if t_reversal + 0.05 <= t < t_reversal + 0.15 else 0.0
-        inv.observe(smooth(t) + pulse)
+        ramp = min(max((t - t_reversal - 0.05) / 0.1, 0.0), 1.0)
+        inv.observe(smooth(t) + lost_rad * ramp, lam)
 
 
 @pytest.mark.parametrize('direction', [1, -1])
@@ -184,8 +185,8 @@ def test_the_lost_motion_of_a_reversal_is_measured_and_closes_the_gap(direction)
     inv = MotionBacklashInverse(gains, 1e-3)
     lost = math.radians(0.08)  # the shaft lost 0.08 deg: the gap is underestimated
 
-    def smooth(t):
-        return 0.03 - 0.01 * (t - 2.0) + 0.004 * (t - 2.0) ** 2 - 0.002 * (t - 2.0) ** 3
+    def smooth(t):  # [rad]: a model error's slow part of e
+        return 3e-3 - 1e-3 * (t - 2.0) + 4e-4 * (t - 2.0) ** 2 - 2e-4 * (t - 2.0) ** 3
 
     reversal_run(inv, direction, direction * lost, smooth)
     assert inv.reversals == 1
@@ -209,6 +210,14 @@ def test_a_fixed_gap_measures_but_does_not_move():
     assert inv.c == [MotionBacklashGains().c_r0, MotionBacklashGains().c_l0]
 
 
+def test_a_steady_error_under_lambda_is_no_lost_motion():
+    # e constant: s = lambda e is constant across the reversal, all of it baseline.
+    inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
+    reversal_run(inv, 1, 0.0, lambda t: 2e-3, lam=5.0)
+    assert inv.reversals == 1
+    assert abs(inv.last_lost_motion) < 1e-9
+
+
 def test_reversals_closer_than_the_window_are_not_used():
     # Two reversals 1 s apart: each window holds the other's lost motion, so neither counts.
     gains = MotionBacklashGains()
@@ -218,7 +227,20 @@ def test_reversals_closer_than_the_window_are_not_used():
         t = k * dt
         tau = -100.0 if t < 2.0 or t >= 3.0 else 100.0
         inv.offset_rate(tau)
-        inv.observe(0.01 if 2.05 <= t < 2.15 else 0.0)
+        inv.observe(1e-3 if t >= 2.1 else 0.0, 5.0)
     assert inv.reversals == 0
     assert math.isnan(inv.last_lost_motion)
     assert inv.c == [gains.c_r0, gains.c_l0]
+
+
+def test_a_gap_in_the_updates_drops_the_reversal_whose_window_spans_it():
+    inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
+    dt = inv.period
+    for k in range(5000):
+        t = k * dt
+        if k == 2500:
+            inv.resume()  # the law was held here: the window of the 2 s reversal spans it
+        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
+        inv.observe(math.radians(0.1) if t >= 2.1 else 0.0, 0.0)
+    assert inv.reversals == 0
+    assert inv.c == [MotionBacklashGains().c_r0, MotionBacklashGains().c_l0]

@@ -79,7 +79,10 @@ def test_bad_config_names_the_parameter(changes, words):
 
 def run_with_gap(law: str, resume: bool, gap: float = 0.3) -> tuple[list[float], dict]:
     """Closed loop on the plant model; the law is held (0 V) for ``gap`` seconds at 2 s."""
-    plant = HydraulicPlant(PlantParams(), theta0=ThesisSine()(0.0)[0])
+    # Noise off: the stale windows' transient is what is measured, and the default sensor
+    # noise alone steps the VDC command by up to 0.14 V a period.
+    quiet = PlantParams(angle_noise_std=0.0, pressure_noise_std=0.0)
+    plant = HydraulicPlant(quiet, theta0=ThesisSine()(0.0)[0])
     controller = make_law(law, {'pid.kp': THESIS_PID.kp}, T)
     profile = ThesisSine()
     sup = supervisor()

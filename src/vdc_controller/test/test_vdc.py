@@ -79,7 +79,7 @@ def test_adaptive_estimates_stay_in_their_bounds(samples):
         out = ctrl.update(Reference(0.2, w, -w), SensorSample(theta, p_a, p_b, 1e7))
         assert math.isfinite(out.u) and abs(out.u) <= 10.0
         for est, nom in zip(out.estimates, nominal, strict=True):
-            assert 0.5 * nom <= est <= 1.5 * nom
+            assert ad.lower_ratio * nom <= est <= ad.upper_ratio * nom
 
 
 @pytest.mark.parametrize('config, words', [

@@ -56,6 +56,8 @@ from vdc_controller.projection import check_bounds, clip
 
 RIGHT = 1
 LEFT = -1
+#: Samples of e averaged in the lost-motion integral (``MotionBacklashInverse.observe``).
+ERROR_AVERAGE = 20
 
 
 def backlash_step(v: float, u_prev: float, m: float, c_r: float, c_l: float) -> float:
@@ -335,8 +337,10 @@ class MotionBacklashInverse:
     second, so the integral of s over four baseline segments (two before the event region
     [t_j - lead, t_j + lag], two after) fixes a cubic p(t); the event's lost motion is
     the integral of s - p over the event region (``baseline_weights``). The running
-    integral I(k) = sum of s dt is kept for the last lead + lag + 4 baseline seconds, so
-    each segment's integral is a difference of two entries.
+    integral of s is taken from the angles, I(k) = e_bar(k) + lambda sum(e dt) with
+    e_bar the mean of the last ``ERROR_AVERAGE`` samples of e (``observe``), and kept for
+    the last lead + lag + 4 baseline seconds, so each segment's integral is a difference
+    of two entries.
 
     Update: Tao and Kokotovic's normalised gradient (2.65) on this error model, with
     the regressor d (|d| = 1, so the normalisation is constant)::
@@ -368,6 +372,9 @@ class MotionBacklashInverse:
     _history: list[float]
     _events: list[tuple[int, int, int | None]]
     _last_change: int | None
+    _recent: list[float]
+    _recent_sum: float
+    _valid_from: int
 
     def __init__(self, gains: MotionBacklashGains, period: float) -> None:
         if not period > 0.0:
@@ -407,7 +414,10 @@ class MotionBacklashInverse:
         self._history = [0.0] * len(self._history)
         self._events = []
         self._last_change = None
+        self._recent = [0.0] * ERROR_AVERAGE
+        self._recent_sum = 0.0
         self._k = 0
+        self._valid_from = 0
         self._integral = 0.0
 
     @property
@@ -438,14 +448,36 @@ class MotionBacklashInverse:
         self.offset += step
         return step / dt
 
+    def resume(self) -> None:
+        """After a gap in the law's updates: pending reversals and the history are dropped.
+
+        A window across the gap would read the gap's motion as lost motion.
+        """
+        self._events = []
+        self._valid_from = self._k
+
     def _integral_at(self, k: int) -> float:
         return self._history[k % len(self._history)]
 
-    def observe(self, omega_error: float) -> None:
-        """Take this tick's w_r - w [rad/s]; at a reversal's window end, update the gap."""
-        self._integral += omega_error * self.period
+    def observe(self, error: float, lam: float) -> None:
+        """Take this tick's e = theta_d - theta [rad]; at a window's end, update the gap.
+
+        The running integral of s = e_dot + lambda e is taken from the angles themselves,
+        I(k) = e(k) + lambda sum(e dt), not by integrating a velocity estimate: a
+        differentiator's delay d would add d times every change of velocity to it, which on
+        a reference with faster components than the baseline's cubic biased the lost motion
+        (0.14 deg per reversal at the true gap with the 16-sample velocity).
+        """
+        self._integral += lam * error * self.period
+        # e itself as the mean of its last ERROR_AVERAGE samples: the encoder's count and
+        # noise at the segment edges are what the baseline weights amplify.
+        recent = self._recent
+        slot = self._k % ERROR_AVERAGE
+        self._recent_sum += error - recent[slot]
+        recent[slot] = error
         k = self._k
-        self._history[k % len(self._history)] = self._integral
+        count = min(k + 1, ERROR_AVERAGE)
+        self._history[k % len(self._history)] = self._integral + self._recent_sum / count
         self._k = k + 1
         events = self._events
         if not events:
@@ -455,8 +487,9 @@ class MotionBacklashInverse:
         if k < end:
             return
         events.pop(0)
-        if first < 0 or (k_previous is not None and k_previous + self._lag > first) or (
-                events and events[0][0] - self._lead < end):
+        after_previous = k_previous is None or k_previous + self._lag <= first
+        before_next = not events or events[0][0] - self._lead >= end
+        if first < self._valid_from or not (after_previous and before_next):
             return  # too early, or another reversal's lost motion falls in the window
         at = self._integral_at
         edges = [k_event + offset for offset in self._edges]

@@ -86,6 +86,8 @@ DESCRIPTIONS = {
                              'required | reference [-]',
     'bsi.adapt': 'update theta_b online [-]',
     'motion_bsi.adapt': 'update the gap estimates online [-]',
+    'adaptation.method': 'how vdc_adaptive adapts J, mgl, T_C, b: least_squares | '
+                         'p_function [-]',
     'adaptation.rho': 'P-function update gain per estimate, in Estimates order '
                       '[unit^2/(unit s)]',
     'supervisor.stale_timeout': 'encoder/pressures older than this -> 0 V [s]',
@@ -95,7 +97,7 @@ DESCRIPTIONS = {
     'supervisor.pressure_min': 'pressures below are flagged as implausible [Pa]',
     'supervisor.pressure_max': 'pressures above are flagged as over range [Pa]',
 }
-READ_ONLY = ('law', 'bsi_placement')
+READ_ONLY = ('law', 'bsi_placement', 'adaptation.method')
 
 
 class ControllerNode(RangedParameters, Node):

@@ -73,6 +73,7 @@ from vdc_controller.backlash import (
     MotionBacklashInverse,
 )
 from vdc_controller.errors import ControllerError
+from vdc_controller.identification import ArmIdentifier
 from vdc_controller.law import TermSpec
 from vdc_controller.projection import clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
@@ -143,6 +144,20 @@ class ForceRateSource(StrEnum):
     REFERENCE = 'reference'
 
 
+class AdaptationMethod(StrEnum):
+    """How ``vdc_adaptive`` adapts the mechanical estimates (``adaptation.method``).
+
+    Attributes:
+        LEAST_SQUARES: recursive least squares on the pressure torque
+            (``identification.ArmIdentifier``): identifies J, mgl, T_C and b.
+        P_FUNCTION: the P function (2.24) driven by the tracking error, chapter 3's laws.
+    """
+
+    LEAST_SQUARES = 'least_squares'
+    P_FUNCTION = 'p_function'
+
+
+ADAPTATION_METHODS = tuple(m.value for m in AdaptationMethod)
 BSI_PLACEMENTS = tuple(p.value for p in BsiPlacement)
 FORCE_RATE_SOURCES = tuple(s.value for s in ForceRateSource)
 
@@ -236,25 +251,45 @@ class VdcModel:
 
 @dataclass(frozen=True)
 class VdcAdaptation:
-    """P-function adaptation (2.24) of the VDC estimates.
+    """Adaptation of the VDC estimates.
 
     Attributes:
         enabled: adapt online (False in the thesis presets).
-        rho: update gain per estimate, in ``ESTIMATE_NAMES`` order [unit^2 / (unit of s)].
+        method: how J, mgl, T_C and b adapt (``AdaptationMethod``); the fluid and valve
+            estimates always follow the P function with their ``rho``.
+        rho: P-function update gain per estimate, in ``ESTIMATE_NAMES`` order
+            [unit^2 / (unit of s)]; the first four are used by ``p_function`` only.
         lower_ratio: lower bound as a fraction of the nominal value.
         upper_ratio: upper bound as a multiple of the nominal value.
+        filter_bandwidth: w_f of the least-squares regression filter [rad/s].
+        decimation: periods per least-squares update [-].
+        prior_std: prior standard deviation of each ratio estimate / nominal [-].
+        torque_noise_std: error of the filtered pressure torque the estimator expects [N m].
     """
 
     enabled: bool = False
+    method: AdaptationMethod = AdaptationMethod.LEAST_SQUARES
     rho: tuple[float, ...] = (2.0e3, 1.0e4, 2.0e2, 1.0e4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    lower_ratio: float = 0.5
-    upper_ratio: float = 1.5
+    lower_ratio: float = 0.2
+    upper_ratio: float = 4.0
+    filter_bandwidth: float = 2.0 * math.pi
+    decimation: int = 10
+    prior_std: float = 0.5
+    torque_noise_std: float = 60.0
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
-    RANGES: ClassVar[dict[str, Range]] = {'lower_ratio': Range(0.0, 1.0),
-                                          'upper_ratio': Range(1.0)}
+    RANGES: ClassVar[dict[str, Range]] = {
+        'lower_ratio': Range(0.0, 1.0), 'upper_ratio': Range(1.0),
+        'filter_bandwidth': POSITIVE, 'decimation': Range(1.0, 1000.0),
+        'prior_std': POSITIVE, 'torque_noise_std': POSITIVE}
 
     def validate(self) -> VdcAdaptation:
         """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
+        if self.method not in ADAPTATION_METHODS:
+            raise ControllerError(f'adaptation.method = {self.method!r}: must be one of '
+                                  f'{ADAPTATION_METHODS}')
+        if isinstance(self.decimation, bool) or not isinstance(self.decimation, int):
+            raise ControllerError(f'adaptation.decimation = {self.decimation!r}: must be an '
+                                  'integer')
         if len(self.rho) != len(ESTIMATE_NAMES):
             raise ControllerError(f'adaptation.rho needs {len(ESTIMATE_NAMES)} entries')
         for name, rho in zip(ESTIMATE_NAMES, self.rho, strict=False):
@@ -435,7 +470,22 @@ class VdcController:
                             if self._placement == BsiPlacement.MOTION else None)
         self._nominal = config.model.estimates()
         self.estimates = self._nominal
+        self._identifier = self._make_identifier(config)
         self.reset()
+
+    def _make_identifier(self, config: VdcConfig) -> ArmIdentifier | None:
+        ad = config.adaptation
+        if not (ad.enabled and ad.method == AdaptationMethod.LEAST_SQUARES):
+            return None
+        m = config.model
+        return ArmIdentifier((m.inertia, m.gravity_moment, m.coulomb, m.viscous),
+                             m.hanging_angle, m.friction_velocity, ad.filter_bandwidth,
+                             self._period, ad.decimation, ad.prior_std, ad.torque_noise_std)
+
+    @property
+    def identifier(self) -> ArmIdentifier | None:
+        """The least-squares identifier of ``vdc_adaptive`` (None for other methods)."""
+        return self._identifier
 
     @property
     def period(self) -> float:
@@ -461,6 +511,8 @@ class VdcController:
             self._bsi.reset()
         if self._motion_bsi is not None:
             self._motion_bsi.reset()
+        if self._identifier is not None:
+            self._identifier.reset()
         self.estimates = self._nominal
 
     def _theta_b(self) -> tuple[float, float, float] | None:
@@ -485,14 +537,19 @@ class VdcController:
     def resume(self) -> None:
         """Restart the signal windows after a gap; estimates and theta_b stay.
 
-        The Harrison-Stoten windows (4.1) and the GMA filters (4.2) would otherwise treat
-        the last sample before the gap as one period old; the adaptive estimates and the
+        The Harrison-Stoten windows (4.1), the GMA filters (4.2), the identifier's
+        filters and the backlash inverse's lost-motion history would otherwise treat the
+        last sample before the gap as one period old; the adaptive estimates and the
         backlash parameters did not change while the law was held, so they carry over.
         """
         self._hs_theta.reset()
         self._hs_force.reset()
         for gma in self._gma:
             gma.reset()
+        if self._motion_bsi is not None:
+            self._motion_bsi.resume()
+        if self._identifier is not None:
+            self._identifier.restart()
 
     def retune(self, config: VdcConfig) -> None:
         """Use a new configuration from the next period, keeping the learnt state.
@@ -506,9 +563,10 @@ class VdcController:
         """
         config = config.validate()
         old = self.config
-        if (config.bsi_placement, config.adaptation.enabled) != (
-                old.bsi_placement, old.adaptation.enabled):
-            raise ControllerError('bsi_placement and the law cannot change at run time')
+        if (config.bsi_placement, config.adaptation.enabled, config.adaptation.method) != (
+                old.bsi_placement, old.adaptation.enabled, old.adaptation.method):
+            raise ControllerError('bsi_placement, adaptation.method and the law cannot change '
+                                  'at run time')
         self.config = config
         for gma in self._gma:
             gma.sigma = config.gains.gma_sigma
@@ -598,7 +656,7 @@ class VdcController:
             v = self._bsi.inverse(u_d)
             self._bsi.adapt(-error * RAD2DEG)
         elif motion is not None:
-            motion.observe(omega_err)
+            motion.observe(error, g.lam)
         u = max(-g.u_max, min(g.u_max, v))
         if cfg.adaptation.enabled:
             # Desired-compensation regressors (reference signals in Y, module docstring).
@@ -619,6 +677,14 @@ class VdcController:
                                ad.upper_ratio * nominal, dt)
                 for e, s_i, rho, nominal in zip(est, drive, ad.rho, self._nominal,
                                                 strict=True)])
+            identifier = self._identifier
+            if identifier is not None:
+                identifier.update(theta, reference.omega, r * f_p)
+                mechanical = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
+                              for e, n in zip(identifier.estimates(), self._nominal,
+                                              strict=False)]
+                est = est._replace(inertia=mechanical[0], gravity_moment=mechanical[1],
+                                   coulomb=mechanical[2], viscous=mechanical[3])
             self.estimates = est
         return VdcOutput(
             u=u, u_d=u_d, error=error, omega=omega, omega_r=omega_r, omega_r_dot=omega_r_dot,

@@ -9,26 +9,48 @@ from hydraulic_plant_sim import HydraulicPlant
 from vdc_common.runlog import RunLog
 from vdc_controller import registry
 from vdc_controller.presets import vdc_config
+from vdc_controller.vdc import ESTIMATE_NAMES
 from vdc_experiments import closed_loop, config
 
 DURATION = 40.0
 
 
-def simulate(law_name, duration, period=1e-3):
+class Recording:
+    """A law that keeps every tick's terms (estimates included) as it runs."""
+
+    def __init__(self, law):
+        self.law = law
+        self.period = law.period
+        self.terms = []
+
+    def update(self, reference, sample):
+        out = self.law.update(reference, sample)
+        self.terms.append(out.terms())
+        return out
+
+
+def simulate(law_name, duration, period=1e-3, recording=None):
     law = registry.make_law(law_name, config.controller_parameters(), period)
+    if recording is not None:
+        recording.append(law := Recording(law))
     profile = config.reference_profile()
     plant = HydraulicPlant(config.plant_params(), theta0=profile(0.0)[0], period=period)
     return closed_loop.run(law, plant, profile, duration)
 
 
+RECORDED = []
+
+
 @pytest.fixture(scope='module')
 def runs():
-    return {law: simulate(law, DURATION) for law in ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')}
+    return {law: simulate(law, DURATION, recording=RECORDED if law == 'vdc_adaptive' else None)
+            for law in ('pid', 'vdc', 'vdc_bsi', 'vdc_adaptive')}
 
 
 def steady_max(log, window=10.0):
+    """Steady max |theta_d - theta| of the true angle [deg]: the encoder's noise left out."""
     steady = log.t >= log.t[-1] - window
-    return float(np.max(np.abs(np.degrees(log.error[steady]))))
+    return float(np.max(np.abs(np.degrees(log.theta_d[steady] - log.theta_true[steady]))))
 
 
 def test_ranking_pid_vdc_vdc_bsi(runs):
@@ -38,8 +60,9 @@ def test_ranking_pid_vdc_vdc_bsi(runs):
     assert vdc < 0.5 and pid < 6.0
 
 
-def test_parameter_adaptation_improves_on_vdc(runs):
-    assert steady_max(runs['vdc_adaptive']) < steady_max(runs['vdc'])
+def test_parameter_adaptation_improves_on_the_same_law_without_it(runs):
+    # vdc_adaptive is vdc_bsi plus the adaptation.
+    assert steady_max(runs['vdc_adaptive']) < steady_max(runs['vdc_bsi'])
 
 
 def test_lock_step_runs_are_deterministic():
@@ -138,3 +161,12 @@ def test_adaptive_estimates_stay_within_bounds_in_closed_loop(runs):
     assert np.all((tb1 >= 0.0) & (tb1 <= cfg.motion_bsi.c_max))
     assert np.all((tb3 <= 0.0) & (tb3 >= -cfg.motion_bsi.c_max))
     assert lower < 1.0 < upper
+    # Every estimate, every tick: finite and inside its bounds; those that adapt move.
+    (recording,) = RECORDED
+    assert len(recording.terms) == len(log)
+    for name, nominal in zip(ESTIMATE_NAMES, cfg.model.estimates(), strict=True):
+        series = np.array([terms[f'estimate_{name}'] for terms in recording.terms])
+        assert np.all(np.isfinite(series)), name
+        assert np.all((series >= lower * nominal) & (series <= upper * nominal)), name
+        adapted = name in ('inertia', 'gravity_moment', 'coulomb', 'viscous')
+        assert (np.ptp(series) > 0.0) == adapted, name

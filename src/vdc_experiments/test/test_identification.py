@@ -42,3 +42,70 @@ def test_the_motion_gap_estimate_closes_half_its_error_in_20_s(start):
     # The logged theta_b ends where the estimator is.
     assert log.theta_b1[-1] == motion.c[0] and log.theta_b3[-1] == motion.c[1]
     assert math.isfinite(motion.last_lost_motion)
+
+
+def multisine():
+    from vdc_experiments.offline import ProfileSpec, make_profile
+
+    return make_profile(ProfileSpec('multisine'))
+
+
+def run_on(law_name, duration, controller=None, plant=None, profile=None):
+    """Like ``simulate`` on any profile (default: the multi-sine of trajectory.yaml)."""
+    flat = {**config.controller_parameters(), **(controller or {})}
+    law = registry.make_law(law_name, flat, 1e-3)
+    profile = multisine() if profile is None else profile
+    params = config.plant_params().replace(**(plant or {}))
+    rig = HydraulicPlant(params, theta0=profile(0.0)[0], period=1e-3)
+    closed_loop.run(law, rig, profile, duration)
+    return law, params
+
+
+def truth_of(params):
+    """(J, mgl, T_C, b) of a plant, in the controller's model's terms."""
+    return (params.load_inertia + params.piston_inertia, params.gravity_torque_amplitude,
+            params.coulomb_torque, params.viscous_friction)
+
+
+def closed_half(start, estimate, truth):
+    return abs(estimate - truth) <= 0.5 * abs(start - truth)
+
+
+HEAVY = {'load_mass': 1.3 * 147.0}  # +30 % load: J x1.29, mgl x1.28
+
+
+@pytest.mark.parametrize('method', ['least_squares', 'p_function'])
+def test_inertia_and_gravity_estimates_close_half_their_error_on_a_heavier_arm(method):
+    # Both laws start at the nominal model, 29 % and 28 % below this arm's J and mgl.
+    law, params = run_on('vdc_adaptive', 60.0 if method == 'p_function' else 20.0,
+                         {'adaptation.method': method}, HEAVY)
+    model = config.controller_parameters()
+    start = (model['model.inertia'], model['model.gravity_moment'])
+    truth = truth_of(params)
+    est = law.estimates
+    assert closed_half(start[0], est.inertia, truth[0]), (est.inertia, truth[0])
+    assert closed_half(start[1], est.gravity_moment, truth[1]), (est.gravity_moment, truth[1])
+
+
+def test_friction_estimates_close_half_their_error():
+    # The model's Coulomb and viscous friction start 30 % below the rig's.
+    params = config.plant_params()
+    start = (0.7 * params.coulomb_torque, 0.7 * params.viscous_friction)
+    law, _ = run_on('vdc_adaptive', 40.0, {'model.coulomb': start[0],
+                                           'model.viscous': start[1]})
+    est = law.estimates
+    assert closed_half(start[0], est.coulomb, params.coulomb_torque), est.coulomb
+    assert closed_half(start[1], est.viscous, params.viscous_friction), est.viscous
+
+
+def test_valve_coefficient_estimates_close_half_their_error_when_switched_on():
+    # Off by default (docs/derivations.md); switched on, c_p1 and c_n1 (the A side) move
+    # to a valve 30 % weaker than the model. The B side's barely move on this reference.
+    nominal = config.controller_parameters()['valve.c_p1']
+    weak = {name: 0.7 * nominal for name in ('c_p1', 'c_n1', 'c_p2', 'c_n2')}
+    rho = [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 1e-17, 1e-17, 1e-17, 1e-17]
+    law, _ = run_on('vdc_adaptive', 60.0, {'adaptation.rho': rho}, weak,
+                    profile=config.reference_profile())
+    est = law.estimates
+    assert closed_half(nominal, est.c_p1, 0.7 * nominal), est.c_p1
+    assert closed_half(nominal, est.c_n1, 0.7 * nominal), est.c_n1
