@@ -10,7 +10,7 @@ DURATION ?= 120
 TARGET ?= sim
 OUT ?= results/offline
 
-.PHONY: setup ros demo offline analyze zn test test-core lint bench faults clean
+.PHONY: setup ros demo offline analyze zn test test-core lint bench faults robustness mutation clean
 
 $(VENV)/.stamp: requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -40,6 +40,15 @@ offline: setup
 ## Analyse recorded runs: make analyze BAGS="bags/x/pid bags/x/vdc_bsi" OUT=results/report
 analyze: setup
 	$(RUN) -m vdc_experiments.analyze $(BAGS) --out $(if $(filter command line,$(origin OUT)),$(OUT),results/report)
+
+## Every law on plants and references it was not tuned on; rewrites docs/robustness.md.
+robustness: setup
+	$(RUN) -m vdc_experiments.robustness --duration 60 --out results/robustness --doc docs/robustness.md
+
+## Mutation testing of the control laws (cosmic-ray from PyPI; not in make test).
+mutation: setup
+	$(VENV)/bin/pip install --quiet --disable-pip-version-check cosmic-ray==8.9.0
+	PY=$(PY) tools/mutation.sh
 
 ## Ziegler-Nichols ultimate-gain experiment on the plant model.
 zn: setup

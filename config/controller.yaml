@@ -15,7 +15,8 @@ vdc_controller:
       k_fp: 6.0e-8                  # [m^2/(N s)] Table 4.1 (k_fp beta = 72 1/s pressure-force loop)
       k_x: 2.0e-2                   # [m] Table 4.1
       gma_sigma: 0.6                # [-] thesis (4.2)
-      velocity_window: 16           # [samples] estimate: least-squares velocity over 16 ms; (4.1) is 6. With the default sensor noise the command steps 0.022 V/period against 0.19 V at 6 (issue 11), for 5 ms more delay
+      velocity_window: 16           # [samples] estimate: least-squares velocity over 16 ms; (4.1) is 6. With the default sensor noise the command steps 0.022 V/period against 0.19 V at 6 (issue 11); its 7.5 ms delay is carried forward with alpha_d (vdc.py)
+      force_lead: 0.0047            # [s] estimate: the force path's delay, spool 2 zeta / w_v = 2.2 ms (4WRPEH datasheet 100 Hz, 0.7) plus the (4.1) rate's 2.5 ms; at 2 Hz the lag otherwise acts as -120 N m s/rad of damping (docs/derivations.md)
       u_max: 10.0                   # [V] datasheet 4WRPEH
       force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (docs/derivations.md, tuning notes)
     model:

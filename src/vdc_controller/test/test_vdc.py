@@ -40,23 +40,44 @@ def test_required_velocity_and_force_follow_the_equations():
     g, m, v = cfg.gains, cfg.model, cfg.model.valve
     e = 0.26 - theta
     assert out.error == pytest.approx(e)
-    assert out.omega == pytest.approx(0.0)  # constant angle: HS gives 0
+    # Constant angle: the slope is 0, carried (N - 1) T / 2 forward with alpha_d.
+    lead = 0.5 * (g.velocity_window - 1) * DT
+    assert out.omega == pytest.approx(lead * -0.2)
     assert out.omega_r == pytest.approx(0.1 + g.lam * e)  # 2.7.3, stable sign
-    assert out.omega_r_dot == pytest.approx(-0.2 + g.lam * 0.1)
+    assert out.omega_r_dot == pytest.approx(-0.2 + g.lam * (0.1 - out.omega))
     tau = (m.inertia * out.omega_r_dot + m.gravity_moment * math.sin(theta - m.hanging_angle)
            + m.coulomb * math.tanh(out.omega_r / m.friction_velocity)
-           + m.viscous * out.omega_r + g.k_v * out.omega_r)
+           + m.viscous * out.omega_r + g.k_v * (out.omega_r - out.omega))
     assert out.tau_r == pytest.approx(tau, rel=1e-12)
-    assert out.f_pr == pytest.approx(tau / v.transmission_ratio)  # (3.23), (3.59)
+    # (3.23), (3.59), advanced by the force path's delay along its rate.
+    assert out.f_pr == pytest.approx(tau / v.transmission_ratio + g.force_lead * out.f_pr_dot,
+                                     rel=1e-12)
     assert out.f_p == pytest.approx(v.area_a * p_a - v.area_b * p_b)
     lengths = v.chamber_lengths(theta)
-    u_fd = (m.inv_bulk_modulus * out.f_pr_dot + g.k_fp * (out.f_pr - out.f_p)
-            + g.k_x * v.transmission_ratio * out.omega_r)  # (3.60), y_dot = 0
+    y_dot = v.transmission_ratio * out.omega
+    u_fd = (m.inv_bulk_modulus * out.f_pr_dot + v.area_a * y_dot / lengths[0]
+            + v.area_b * y_dot / lengths[1] + g.k_fp * (out.f_pr - out.f_p)
+            + g.k_x * v.transmission_ratio * (out.omega_r - out.omega))  # (3.60)
     assert out.u_fd == pytest.approx(u_fd, rel=1e-12)
     # The command is the valve inverse (3.61) of u_fd.
     s_expected, _ = vi.invert(u_fd, p_a, p_b, p_s, lengths, v)
     assert out.u_d == pytest.approx(max(-10.0, min(10.0, s_expected)))
     assert out.theta_b is None and out.u == out.u_d
+
+
+@pytest.mark.parametrize('window', [6, 16])
+def test_the_velocity_is_exact_now_on_a_constant_acceleration(window):
+    # The least-squares slope of a parabola is the velocity at the window's centre; the
+    # reference acceleration carries it (N - 1) T / 2 forward, to this tick.
+    cfg = VdcConfig(gains=VdcGains(velocity_window=window)).validate()
+    ctrl = VdcController(cfg, DT)
+    a = 0.7
+    out = None
+    for k in range(40):
+        t = k * DT
+        out = ctrl.update(Reference(0.2, a * t, a), SensorSample(0.2 + 0.5 * a * t * t, 5e6,
+                                                                  4e6, 1e7))
+    assert out.omega == pytest.approx(a * 39 * DT, rel=1e-9)
 
 
 def test_positive_error_drives_positive_command():

@@ -47,6 +47,19 @@ Parameter adaptation (off in the thesis presets): each estimate follows the P fu
 s_v has the opposite sign of (3.70) because our u_f = +Y_v theta_v where the thesis writes
 -Y_v theta_v (3.51); the derivative of v then loses every parameter-error term.
 
+Measured velocity. w is the least-squares slope of the encoder angle over the last N
+samples (``velocity_window``; N = 6 is (4.1)), which estimates the velocity (N - 1) T / 2
+ago; the reference's acceleration carries it to now, w = slope + (N - 1) T / 2 alpha_d.
+Without it, the 16-sample window's 7.5 ms delay cost 0.04 deg on the 2 deg chirp
+(0.113 against 0.073 deg, ``vdc_bsi``, nominal plant, true angle).
+
+Force lead. The force path (valve spool, 2 zeta / w_v = 2.2 ms, and the (4.1) rate of the
+reference force, 2.5 ms) delays the required force by about t_lead = 4.7 ms, so the law
+uses f_pr + t_lead f_pr_dot. At 2 Hz that delay turns the inertia feed-forward J alpha into
+a torque J w^2 t_lead in phase with the velocity, -120 N m s/rad of damping, and an exact
+friction model then tracked worse than an underestimated one (chirp: 0.109 against
+0.073 deg; with the lead 0.062 against 0.091).
+
 In the driving signals s, the regressors Y_m, Y_f and the velocity entries of Y_c are
 evaluated on the reference (theta_d, w_d, alpha_d) instead of the measurements (the
 desired-compensation form of Sadegh and Horowitz). With the encoder's 0.088 deg steps the
@@ -174,6 +187,8 @@ class VdcGains:
         gma_sigma: sigma of the pressure GMA filter (4.2).
         velocity_window: samples of the least-squares shaft velocity; 6 is (4.1)
             (``signal.HarrisonStotenDerivative``) [-].
+        force_lead: the required force is advanced by this time along its reference rate,
+            f_pr + t_lead f_pr_dot [s] (docs/derivations.md).
         u_max: valve command limit [V].
         force_rate_source: what the Harrison-Stoten derivative f_pr_dot is taken of:
             'required' differentiates f_pr itself (the thesis's wording); 'reference'
@@ -187,13 +202,14 @@ class VdcGains:
     k_x: float = 2.0e-2
     gma_sigma: float = 0.6
     velocity_window: int = 16
+    force_lead: float = 0.0047
     u_max: float = 10.0
     force_rate_source: ForceRateSource = ForceRateSource.REFERENCE
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         'lam': POSITIVE, 'k_fp': POSITIVE, 'u_max': POSITIVE, 'k_v': NON_NEGATIVE,
         'k_x': NON_NEGATIVE, 'gma_sigma': Range(0.0, 1.0, lo_open=True, finite_word=False),
-        'velocity_window': Range(2.0, 1000.0)}
+        'velocity_window': Range(2.0, 1000.0), 'force_lead': Range(0.0, 0.05, unit='s')}
 
     def validate(self) -> VdcGains:
         """Raise ControllerError naming an invalid gain and its range."""
@@ -461,6 +477,7 @@ class VdcController:
         self._placement = BsiPlacement(config.bsi_placement)
         self._terms = vdc_term_specs(self._placement)
         self._hs_theta = HarrisonStotenDerivative(config.gains.velocity_window)
+        self._velocity_delay = 0.5 * (config.gains.velocity_window - 1) * period
         self._hs_force = HarrisonStotenDerivative()
         sigma = config.gains.gma_sigma
         self._gma = (GmaFilter(sigma), GmaFilter(sigma), GmaFilter(sigma))
@@ -572,6 +589,7 @@ class VdcController:
             gma.sigma = config.gains.gma_sigma
         if config.gains.velocity_window != self._hs_theta.window:
             self._hs_theta = HarrisonStotenDerivative(config.gains.velocity_window)
+            self._velocity_delay = 0.5 * (config.gains.velocity_window - 1) * self._period
         if self._bsi is not None:
             self._bsi.retune(config.bsi)
         if self._motion_bsi is not None:
@@ -617,7 +635,7 @@ class VdcController:
         est = self.estimates
         dt = self._period
         theta = sample.theta
-        omega = self._hs_theta.update(theta, dt)
+        omega = self._hs_theta.update(theta, dt) + self._velocity_delay * reference.alpha
         p_a = self._gma[0].update(sample.p_a)
         p_b = self._gma[1].update(sample.p_b)
         p_s = self._gma[2].update(sample.p_s)
@@ -640,6 +658,7 @@ class VdcController:
                    + est.viscous * reference.omega)
         f_pr_dot = self._hs_force.update(
             tau_ref / r if g.force_rate_source == ForceRateSource.REFERENCE else f_pr, dt)
+        f_pr += g.force_lead * f_pr_dot
         lengths = valve.chamber_lengths(theta)
         y_dot = r * omega
         y_c = (f_pr_dot, y_dot / lengths[0], y_dot / lengths[1])

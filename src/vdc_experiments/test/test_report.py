@@ -55,7 +55,8 @@ ENTRIES = {
     'vdc_bsi': {'max_abs_error_deg': 0.488, 'steady_max_abs_error_deg': 0.14016,
                 'rms_error_deg': 0.064, 'mu_s': 0.013289, 'mu_thesis_s': 0.0024462,
                 'valve_saturation_fraction': 0.00123,
-                'theta_b_final': [0.22226992877411061, 1.0, -0.180779038143871]},
+                'theta_b_final': [0.22226992877411061, 1.0, -0.180779038143871],
+                'steady_max_abs_error_true_deg': 0.1213, 'mean_command_step_v': 0.02247},
 }
 
 
@@ -64,11 +65,12 @@ def test_comparison_table_text():
     assert lines[0] == (
         '| run | max\\|e\\| [deg] | max\\|e\\| last 20 s [deg] | RMS last 20 s [deg] '
         '| mu, measured max velocity [s] | mu, thesis /57.2958 [s] | valve saturated '
-        '| theta_b final |')
-    assert lines[1] == '|---|---|---|---|---|---|---|---|'
-    assert lines[2] == '| pid | 3.292 | 3.237 | 2.109 | 0.3069 | 0.0565 | 0.00 % | - |'
+        '| theta_b final | true angle max\\|e\\| last 20 s [deg] | command step [V] |')
+    assert lines[1] == '|---|---|---|---|---|---|---|---|---|---|'
+    # An entry without the true angle and the command step (an older summary) shows '-'.
+    assert lines[2] == '| pid | 3.292 | 3.237 | 2.109 | 0.3069 | 0.0565 | 0.00 % | - | - | - |'
     assert lines[4] == ('| vdc_bsi | 0.488 | 0.140 | 0.064 | 0.0133 | 0.0024 | 0.12 % '
-                        '| (0.2223, 1, -0.1808) |')
+                        '| (0.2223, 1, -0.1808) | 0.121 | 0.0225 |')
     assert len(lines) == 5
 
 

@@ -63,19 +63,28 @@ def command_metrics(log: RunLog, steady_window: float = 20.0) -> dict[str, float
 
 
 def format_table(summary: Summary) -> str:
-    """Markdown table of the comparison, one row per run."""
+    """Markdown table of the comparison, one row per run.
+
+    The true angle's column is '-' for a run without one (a bag).
+    """
     header = ('| run | max\\|e\\| [deg] | max\\|e\\| last 20 s [deg] | RMS last 20 s [deg] '
               '| mu, measured max velocity [s] | mu, thesis /57.2958 [s] | valve saturated '
-              '| theta_b final |')
-    rule = '|' + '---|' * 8
+              '| theta_b final | true angle max\\|e\\| last 20 s [deg] '
+              '| command step [V] |')
+    rule = '|' + '---|' * 10
     rows = [header, rule]
     for name, s in summary.items():
         tb = s['theta_b_final']
         tb_text = '-' if tb is None else '(' + ', '.join(f'{v:.4g}' for v in tb) + ')'
+        true = s.get('steady_max_abs_error_true_deg', math.nan)
+        true_text = f'{true:.3f}' if math.isfinite(true) else '-'
+        step = s.get('mean_command_step_v', math.nan)
+        step_text = f'{step:.4f}' if math.isfinite(step) else '-'
         rows.append(
             f"| {name} | {s['max_abs_error_deg']:.3f} | {s['steady_max_abs_error_deg']:.3f} "
             f"| {s['rms_error_deg']:.3f} | {s['mu_s']:.4f} | {s['mu_thesis_s']:.4f} "
-            f"| {100.0 * s['valve_saturation_fraction']:.2f} % | {tb_text} |")
+            f"| {100.0 * s['valve_saturation_fraction']:.2f} % | {tb_text} | {true_text} "
+            f"| {step_text} |")
     return '\n'.join(rows)
 
 
