@@ -11,8 +11,15 @@ PY=${PY:-.venv/bin/python}
 BIN=$(dirname "$PY")
 OUT=${OUT:-results/mutation}
 SRC=src/vdc_common:src/hydraulic_plant_sim:src/vdc_controller:src/trajectory_gen:src/vdc_experiments
-MODULES=${MODULES:-"vdc backlash valve_inverse identification pid"}
+MODULES=${MODULES:-"backlash vdc valve_inverse pid identification"}
 mkdir -p "$OUT"
+# The tests each module's mutants face, fastest and closest first.
+C=src/vdc_controller/test E=src/vdc_experiments/test
+TESTS_vdc="$C/test_vdc.py $C/test_adaptation_bounds.py $C/test_supervisor.py $E/test_identification.py $E/test_closed_loop.py"
+TESTS_backlash="$C/test_backlash.py $E/test_identification.py $C/test_adaptation_bounds.py"
+TESTS_valve_inverse="$C/test_valve_inverse.py $C/test_vdc.py $E/test_identification.py"
+TESTS_identification="$C/test_identification.py $E/test_identification.py"
+TESTS_pid="$C/test_pid.py $C/test_supervisor.py $E/test_zn.py $E/test_closed_loop.py"
 
 ROOT=$PWD
 run_module() {  # name slot
@@ -21,8 +28,9 @@ run_module() {  # name slot
   cp -r src config conftest.py pyproject.toml "$tree"/
   local module=src/vdc_controller/vdc_controller/$name.py
   local config=$ROOT/$OUT/$name.toml session=$ROOT/$OUT/$name.sqlite
+  local tests=TESTS_$name
   sed -e "s|@MODULE@|$module|" -e "s|@PYTHONPATH@|$SRC|" -e "s|@PYTHON@|$ROOT/$PY|" \
-    tools/mutation/cosmic-ray.toml.in > "$config"
+    -e "s|@TESTS@|${!tests}|" tools/mutation/cosmic-ray.toml.in > "$config"
   rm -f "$session"
   (cd "$tree" && "$ROOT/$BIN/cosmic-ray" init "$config" "$session" \
     && "$ROOT/$BIN/cr-filter-operators" "$session" "$config" \
@@ -33,8 +41,7 @@ run_module() {  # name slot
 
 # The tests must pass unmutated, or every mutant would count as killed.
 env PYTHONPATH=$SRC "$PY" -m pytest -x -q -p no:cacheprovider -p no:warnings \
-  src/vdc_controller/test src/vdc_experiments/test/test_identification.py \
-  src/vdc_experiments/test/test_closed_loop.py > "$OUT/baseline.txt"
+  $C $E/test_identification.py $E/test_closed_loop.py $E/test_zn.py > "$OUT/baseline.txt"
 
 set -- $MODULES
 while [ $# -gt 0 ]; do

@@ -244,3 +244,88 @@ def test_a_gap_in_the_updates_drops_the_reversal_whose_window_spans_it():
         inv.observe(math.radians(0.1) if t >= 2.1 else 0.0, 0.0)
     assert inv.reversals == 0
     assert inv.c == [MotionBacklashGains().c_r0, MotionBacklashGains().c_l0]
+
+
+def reference_law(gains, dt, inputs, retuned=None, at=None):
+    """(2.57), (2.56) and (2.65)-(2.73) written out, for any number of ticks.
+
+    Returns theta_b after each tick. ``retuned`` replaces the gains from tick ``at`` on.
+    """
+    theta = list(gains.theta_b0)
+    xi, zeta = [0.0, 0.0, 0.0], 0.0
+    prev, v, chi_r = None, 0.0, 1.0
+    out = []
+    for k, (u_d, error) in enumerate(inputs):
+        if retuned is not None and k == at:
+            gains = retuned
+        a = math.exp(-dt / gains.error_filter_time_constant)
+        b = gains.k_ag * (1.0 - a)
+        used = list(theta)
+        if prev is None or u_d > prev:
+            chi_r, v = 1.0, (u_d + theta[0]) / theta[1]
+        elif u_d < prev:
+            chi_r, v = 0.0, (u_d + theta[2]) / theta[1]
+        prev = u_d
+        omega = (chi_r, -v, 1.0 - chi_r)
+        delta = sum(t * x for t, x in zip(theta, xi, strict=True)) - zeta  # (2.67)
+        kappa = error + delta  # (2.66)
+        norm = 1.0 + sum(x * x for x in xi) + delta * delta
+        theta = [min(max(t - g * x * kappa / norm, lo), hi) for t, g, x, lo, hi in  # (2.65)
+                 zip(theta, gains.gamma, xi, gains.lower, gains.upper, strict=True)]
+        xi = [a * x + b * w for x, w in zip(xi, omega, strict=True)]  # xi = W(D)[omega_b]
+        zeta = a * zeta + b * sum(t * w for t, w in zip(used, omega, strict=True))
+        out.append(list(theta))
+    return out
+
+
+@settings(max_examples=30, deadline=None)
+@given(inputs=st.lists(st.tuples(st.floats(-5, 5), st.floats(-3, 3)), min_size=2,
+                       max_size=120))
+def test_the_valve_placement_law_is_2_65_to_2_73_tick_by_tick(inputs):
+    # theta_b moves, so delta = theta^T xi - zeta is not zero: every term of (2.66)-(2.67)
+    # and of the W(D) filters shows. The gains change halfway (retune keeps the filters).
+    gains = BacklashInverseGains(gamma=(0.5, 0.3, 0.5), k_ag=2.0,
+                                 error_filter_time_constant=0.01)
+    later = BacklashInverseGains(gamma=(0.5, 0.3, 0.5), k_ag=2.0,
+                                 error_filter_time_constant=0.004)
+    at = len(inputs) // 2
+    expected = reference_law(gains, 1e-3, inputs, later, at)
+    bsi = AdaptiveBacklashInverse(gains, 1e-3)
+    for k, (u_d, error) in enumerate(inputs):
+        if k == at:
+            bsi.retune(later)
+        bsi.inverse(u_d)
+        bsi.adapt(error)
+        assert bsi.theta_b == pytest.approx(expected[k], rel=1e-9, abs=1e-12)
+
+
+def test_lost_motion_that_begins_before_the_flank_change_counts():
+    # The true reversal may precede the model's: a lost motion starting 0.1 s before the
+    # flank change (inside lead_window = 0.15 s) is all measured.
+    inv = MotionBacklashInverse(MotionBacklashGains(adapt=False), 1e-3)
+    lost = math.radians(0.05)
+    dt = inv.period
+    for k in range(5000):
+        t = k * dt
+        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
+        ramp = min(max((t - 1.9) / 0.1, 0.0), 1.0)
+        inv.observe(lost * ramp, 0.0)
+    assert inv.last_lost_motion == pytest.approx(0.05, rel=1e-6)
+
+
+def test_retune_projects_both_gaps_into_the_smaller_box():
+    inv = MotionBacklashInverse(MotionBacklashGains(c_r0=0.5, c_l0=-0.6), 1e-3)
+    inv.retune(MotionBacklashGains(c_r0=0.1, c_l0=-0.1, c_max=0.3))
+    assert inv.c == [0.3, -0.3]
+
+
+def test_a_next_reversal_just_after_the_window_still_disqualifies_it():
+    # The first reversal's window ends at 2 + 0.4 + 1.2 = 3.6 s; the next flank change at
+    # 3.65 s may have lost motion from 3.5 s on (lead 0.15 s), inside that window.
+    inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
+    dt = inv.period
+    for k in range(4500):
+        t = k * dt
+        inv.offset_rate(-100.0 if t < 2.0 or t >= 3.65 else 100.0)
+        inv.observe(math.radians(0.05) if t >= 2.1 else 0.0, 0.0)
+    assert inv.reversals == 0

@@ -114,3 +114,77 @@ def test_adaptive_estimates_stay_in_their_bounds(samples):
 def test_invalid_configuration_is_named(config, words):
     with pytest.raises(ControllerError, match=words):
         config.validate()
+
+
+def test_the_reference_torque_rate_follows_its_equation():
+    # One tick after the reference changes, the (4.1) rate of tau_ref / r is its newest
+    # weight 5 over 35 T times the step; f_pr is led by force_lead along it.
+    cfg = VdcConfig(gains=VdcGains(velocity_window=6)).validate()
+    m, r = cfg.model, cfg.model.valve.transmission_ratio
+    theta = 0.25
+    ctrl, s = steady_controller(cfg, theta, 6.0e6, 4.5e6, 1.0e7)
+    ref = Reference(0.26, 0.1, -0.2)
+    out = ctrl.update(ref, s)
+    before = m.gravity_moment * math.sin(theta - m.hanging_angle)  # tanh(0) = 0
+    after = (m.inertia * ref.alpha + m.gravity_moment * math.sin(ref.theta - m.hanging_angle)
+             + m.coulomb * math.tanh(ref.omega / m.friction_velocity) + m.viscous * ref.omega)
+    assert out.f_pr_dot == pytest.approx(5.0 * (after - before) / r / (35.0 * DT), rel=1e-9)
+
+
+def p_function_tick(rho):
+    """One update with gains ``rho`` after 10 steady ticks without; output and estimates."""
+    ad = VdcAdaptation(enabled=True, method='p_function', rho=(0.0,) * len(ESTIMATE_NAMES))
+    cfg = VdcConfig(adaptation=ad, bsi_placement='motion').validate()
+    ctrl, s = steady_controller(cfg, 0.25, 6.0e6, 4.5e6, 1.0e7)
+    cfg = cfg.replace(adaptation=VdcAdaptation(enabled=True, method='p_function',
+                                               rho=tuple(rho)))
+    ctrl.retune(cfg)
+    before = ctrl.estimates
+    return cfg, before, ctrl.update(Reference(0.26, 0.1, -0.2), s)
+
+
+def test_the_p_function_drives_are_3_16_3_17_and_3_68_3_70():
+    # Each estimate moves by rho dt times its driving signal: the regressor (on the
+    # reference) times the velocity error, the force error times Y_c, or minus the force
+    # error times Y_v(u_d) (the sign of (3.70) in our convention). The drive is computed
+    # from the equations and a first run without adaptation; rho is then chosen per
+    # estimate so that the step is 1e-6 of the nominal, and its sign is the drive's.
+    cfg, before, out = p_function_tick([0.0] * len(ESTIMATE_NAMES))
+    theta, p_a, p_b, p_s = 0.25, 6.0e6, 4.5e6, 1.0e7
+    ref = Reference(0.26, 0.1, -0.2)
+    m, v = cfg.model, cfg.model.valve
+    r = v.transmission_ratio
+    lengths = v.chamber_lengths(theta)
+    omega_err = out.omega_r - out.omega
+    force_err = out.f_pr - out.f_p
+    y_v = vi.valve_regressor(out.u_d, p_a, p_b, p_s, lengths, v)
+    drive = (ref.alpha * omega_err, math.sin(ref.theta - m.hanging_angle) * omega_err,
+             math.tanh(ref.omega / m.friction_velocity) * omega_err, ref.omega * omega_err,
+             force_err * out.f_pr_dot, force_err * r * ref.omega / lengths[0],
+             force_err * r * ref.omega / lengths[1], *(-force_err * y for y in y_v))
+    nominal = cfg.model.estimates()
+    rho = [1e-6 * n / (DT * abs(d)) if d != 0.0 else 0.0 for n, d in
+           zip(nominal, drive, strict=True)]
+    _, before, adapted = p_function_tick(rho)
+    assert adapted.u == out.u  # the estimates change after this tick's command
+    for name, old, new, d, n in zip(ESTIMATE_NAMES, before, adapted.estimates, drive,
+                                    nominal, strict=True):
+        expected = math.copysign(1e-6 * n, d) if d != 0.0 else 0.0
+        assert new - old == pytest.approx(expected, rel=1e-6, abs=1e-30), name
+
+
+def test_the_valve_placement_adapts_on_the_error_in_degrees():
+    # vdc_bsi (valve) feeds its inverse u_d and e = theta - theta_d in degrees, the unit of
+    # Table 4.1's Gamma and K_AG: the same inverse driven by hand ends at the same theta_b.
+    from vdc_controller.backlash import AdaptiveBacklashInverse
+
+    cfg = VdcConfig(bsi_placement='valve').validate()
+    ctrl = VdcController(cfg, DT)
+    twin = AdaptiveBacklashInverse(cfg.bsi, DT)
+    for k in range(50):
+        theta = 0.2 + 0.001 * math.sin(0.3 * k)
+        ref = Reference(0.2 + 0.002 * math.sin(0.2 * k), 0.01, 0.0)
+        out = ctrl.update(ref, SensorSample(theta, 6e6, 4.5e6, 1e7))
+        twin.inverse(out.u_d)
+        twin.adapt((theta - ref.theta) * 180.0 / math.pi)
+        assert list(ctrl.backlash_inverse.theta_b) == pytest.approx(twin.theta_b, rel=1e-12)

@@ -339,8 +339,9 @@ class MotionBacklashInverse:
     the integral of s - p over the event region (``baseline_weights``). The running
     integral of s is taken from the angles, I(k) = e_bar(k) + lambda sum(e dt) with
     e_bar the mean of the last ``ERROR_AVERAGE`` samples of e (``observe``), and kept for
-    the last lead + lag + 4 baseline seconds, so each segment's integral is a difference
-    of two entries.
+    the last 2 lead + lag + 4 baseline seconds, so each segment's integral is a difference
+    of two entries. A reversal is evaluated lead after its window ends, when a next
+    reversal whose lost motion could reach back into the window is known.
 
     Update: Tao and Kokotovic's normalised gradient (2.65) on this error model, with
     the regressor d (|d| = 1, so the normalisation is constant)::
@@ -397,7 +398,7 @@ class MotionBacklashInverse:
         lead, lag, base = self._lead, self._lag, self._base
         self._edges = (-lead - 2 * base, -lead - base, -lead, lag, lag + base, lag + 2 * base)
         self._weights = baseline_weights(self._edges)
-        size = lead + lag + 4 * base + 2
+        size = 2 * lead + lag + 4 * base + 2
         if len(self._history) != size:
             self._history = [0.0] * size
             self._events = []
@@ -484,7 +485,7 @@ class MotionBacklashInverse:
             return
         k_event, direction, k_previous = events[0]
         first, end = k_event + self._edges[0], k_event + self._edges[-1]
-        if k < end:
+        if k < end + self._lead:  # a reversal up to lead after the window may reach into it
             return
         events.pop(0)
         after_previous = k_previous is None or k_previous + self._lag <= first
