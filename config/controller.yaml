@@ -69,7 +69,7 @@ vdc_controller:
       upper_ratio: 4.0              # [-] estimate: and 400 %, wide enough for friction x2 on a friction model already 0.67x the rig nominal (issue 11)
       filter_bandwidth: 6.2831853   # [rad/s] estimate: 1 Hz, above the references' content; 2 Hz doubled the inertia bias from encoder noise (-5.8 % against -0.9 %, docs/derivations.md)
       decimation: 10                # [-] estimate: 100 Hz updates, the filtered signals carry nothing faster
-      prior_std: 0.5                # [-] estimate: the nominal model within +-50 % (1 sigma)
+      prior_std: [0.1, 0.5, 0.5, 0.5]  # [-] estimate: 1 sigma of J, mgl, T_C, b / nominal; J follows from the masses (Table B.1, 1.3), so on the thesis sine, where only mgl - J is excited, J stays near it (at 0.5 it ran to its 0.2x bound)
       torque_noise_std: 60.0        # [N m] estimate: the filtered residual is correlated over ~0.3 s, so 60 rather than its 13 N m rms (docs/derivations.md)
     supervisor:
       stale_timeout: 0.02           # [s] issue 6: no encoder or pressure message for 20 ms -> 0 V

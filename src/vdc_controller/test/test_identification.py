@@ -9,6 +9,8 @@ from vdc_controller.identification import ArmIdentifier, SecondOrderFilter
 NOMINAL = (153.23, 1532.6, 20.0, 100.0)
 HANGING = math.radians(12.0)
 EPS = 2e-3
+PRIOR = (0.1, 0.5, 0.5, 0.5)  # controller.yaml's
+WIDE = (0.5, 0.5, 0.5, 0.5)
 
 
 def test_the_filter_has_unit_gain_and_its_acceleration_is_its_second_difference():
@@ -37,8 +39,8 @@ def arm_torque(theta, omega, alpha, params):
     return j * alpha + mgl * math.sin(theta - HANGING) + tc * math.tanh(omega / EPS) + b * omega
 
 
-def identify(truth, duration=60.0, excite=True):
-    ident = ArmIdentifier(NOMINAL, HANGING, EPS, 2.0 * math.pi, 1e-3, 10, 0.5, 60.0)
+def identify(truth, duration=60.0, excite=True, prior=PRIOR):
+    ident = ArmIdentifier(NOMINAL, HANGING, EPS, 2.0 * math.pi, 1e-3, 10, prior, 60.0)
     for k in range(int(duration / 1e-3)):
         t = k * 1e-3
         a1, a2 = math.radians(10.0), math.radians(1.0) if excite else 0.0
@@ -54,14 +56,15 @@ def test_a_persistently_exciting_motion_identifies_every_parameter():
     # The truth is 30 % off the nominal in every entry, in both directions.
     # Coulomb's sign(w) and the viscous w are 90 % correlated on a sine, so the prior
     # holds that pair back longer; its error still shrinks with time.
+    # A wide prior: the estimator itself, not the default prior on J, is under test here.
     truth = (1.3 * NOMINAL[0], 0.7 * NOMINAL[1], 1.3 * NOMINAL[2], 0.7 * NOMINAL[3])
-    ident = identify(truth)
+    ident = identify(truth, prior=WIDE)
     errors = [e / v - 1.0 for e, v in zip(ident.estimates(), truth, strict=True)]
     assert abs(errors[0]) < 0.01 and abs(errors[1]) < 0.01, errors
     assert abs(errors[2]) < 0.1 and abs(errors[3]) < 0.1, errors
     assert ident.updates > 5000
     assert abs(ident.last_error) < 1.0  # [N m]
-    longer = identify(truth, duration=120.0)
+    longer = identify(truth, duration=120.0, prior=WIDE)
     later = [e / v - 1.0 for e, v in zip(longer.estimates(), truth, strict=True)]
     assert abs(later[2]) < 0.7 * abs(errors[2]) and abs(later[3]) < 0.7 * abs(errors[3])
 
@@ -73,10 +76,12 @@ def test_the_thesis_sine_identifies_the_combination_and_keeps_the_rest_near_the_
     ident = identify(truth, excite=False)
     j, mgl, _, _ = ident.estimates()
     assert mgl - j == pytest.approx(truth[1] - truth[0], rel=0.02)
+    # The unexcited direction stays with the prior: J, held to 10 %, barely moves.
+    assert abs(j / NOMINAL[0] - 1.0) < 0.1
 
 
 def test_without_motion_nothing_is_learnt():
-    ident = ArmIdentifier(NOMINAL, HANGING, EPS, 2.0 * math.pi, 1e-3, 10, 0.5, 60.0)
+    ident = ArmIdentifier(NOMINAL, HANGING, EPS, 2.0 * math.pi, 1e-3, 10, PRIOR, 60.0)
     for _ in range(20000):
         ident.update(HANGING, 0.0, 0.0)
     assert ident.ratios == pytest.approx([1.0, 1.0, 1.0, 1.0], abs=1e-9)

@@ -188,3 +188,35 @@ def test_the_valve_placement_adapts_on_the_error_in_degrees():
         twin.inverse(out.u_d)
         twin.adapt((theta - ref.theta) * 180.0 / math.pi)
         assert list(ctrl.backlash_inverse.theta_b) == pytest.approx(twin.theta_b, rel=1e-12)
+
+
+def test_retune_to_another_velocity_window_keeps_the_velocity_exact():
+    cfg = VdcConfig(gains=VdcGains(velocity_window=6)).validate()
+    ctrl = VdcController(cfg, DT)
+    ctrl.retune(cfg.replace(gains=VdcGains(velocity_window=24)))
+    a = 0.7
+    out = None
+    for k in range(60):
+        t = k * DT
+        out = ctrl.update(Reference(0.2, a * t, a), SensorSample(0.2 + 0.5 * a * t * t, 5e6,
+                                                                  4e6, 1e7))
+    assert out.omega == pytest.approx(a * 59 * DT, rel=1e-9)
+
+
+def test_retune_projects_the_estimates_into_the_new_bounds():
+    # The estimates moved (p_function, large gains); narrower bounds take them in.
+    ad = VdcAdaptation(enabled=True, method='p_function', rho=(1e9,) * 4 + (0.0,) * 7,
+                       lower_ratio=0.2, upper_ratio=4.0)
+    cfg = VdcConfig(adaptation=ad).validate()
+    ctrl = VdcController(cfg, DT)
+    for k in range(200):
+        ctrl.update(Reference(0.3, 0.1, -0.5), SensorSample(0.2, 6e6, 4.5e6, 1e7))
+    nominal = cfg.model.estimates()
+    moved = [e / n for e, n in zip(ctrl.estimates[:4], nominal[:4], strict=True)]
+    assert any(r < 0.9 for r in moved) or any(r > 1.1 for r in moved), moved
+    narrow = cfg.replace(adaptation=VdcAdaptation(enabled=True, method='p_function',
+                                                  rho=ad.rho, lower_ratio=0.9,
+                                                  upper_ratio=1.1))
+    ctrl.retune(narrow)
+    for e, n, r in zip(ctrl.estimates[:4], nominal[:4], moved, strict=True):
+        assert e == pytest.approx(min(max(r, 0.9), 1.1) * n, rel=1e-12)

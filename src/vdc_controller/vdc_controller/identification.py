@@ -31,7 +31,7 @@ regression holds to O((w T)^2) for the signal's frequencies w.
 
 The estimator is recursive least squares on the normalised parameters x = theta / theta_0
 (ratios to the controller's nominal model), with the prior x_0 = 1 of covariance
-``prior_std``^2 and a measurement noise ``torque_noise_std``::
+diag(``prior_std``)^2 and a measurement noise ``torque_noise_std``::
 
     e = y - phi_n^T x,   k = P phi_n / (sigma^2 + phi_n^T P phi_n)
     x <- x + k e,        P <- P - k phi_n^T P,        phi_n = phi * theta_0
@@ -95,7 +95,7 @@ class ArmIdentifier:
 
     def __init__(self, nominal: tuple[float, float, float, float], hanging_angle: float,
                  friction_velocity: float, bandwidth: float, dt: float, decimation: int,
-                 prior_std: float, torque_noise_std: float) -> None:
+                 prior_std: tuple[float, ...], torque_noise_std: float) -> None:
         """Build the identifier.
 
         Args:
@@ -105,7 +105,7 @@ class ArmIdentifier:
             bandwidth: w_f of H [rad/s].
             dt: control period [s].
             decimation: one least-squares update every this many periods.
-            prior_std: prior standard deviation of each ratio [-].
+            prior_std: prior standard deviation of each ratio, (J, mgl, T_C, b) [-].
             torque_noise_std: sigma of the filtered torque's error [N m].
         """
         self._nominal = nominal
@@ -116,7 +116,9 @@ class ArmIdentifier:
         self._coulomb = SecondOrderFilter(bandwidth, dt)
         self._torque = SecondOrderFilter(bandwidth, dt)
         self._decimation = decimation
-        self._prior = prior_std
+        if len(prior_std) != N_PARAMETERS:
+            raise ValueError(f'prior_std needs {N_PARAMETERS} entries')
+        self._prior = tuple(prior_std)
         self._sigma2 = torque_noise_std * torque_noise_std
         self._settle = int(math.ceil(10.0 / (bandwidth * dt)))  # ten filter time constants
         self.reset()
@@ -126,8 +128,8 @@ class ArmIdentifier:
         for f in (self._theta, self._gravity, self._coulomb, self._torque):
             f.reset()
         self.ratios = [1.0] * N_PARAMETERS
-        p0 = self._prior * self._prior
-        self.covariance = [[p0 if i == j else 0.0 for j in range(N_PARAMETERS)]
+        prior = self._prior
+        self.covariance = [[prior[i] * prior[i] if i == j else 0.0 for j in range(N_PARAMETERS)]
                            for i in range(N_PARAMETERS)]
         self.last_error = math.nan
         self.updates = 0

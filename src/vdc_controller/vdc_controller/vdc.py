@@ -279,7 +279,8 @@ class VdcAdaptation:
         upper_ratio: upper bound as a multiple of the nominal value.
         filter_bandwidth: w_f of the least-squares regression filter [rad/s].
         decimation: periods per least-squares update [-].
-        prior_std: prior standard deviation of each ratio estimate / nominal [-].
+        prior_std: prior standard deviation of each ratio estimate / nominal, for
+            (J, mgl, T_C, b) [-].
         torque_noise_std: error of the filtered pressure torque the estimator expects [N m].
     """
 
@@ -290,19 +291,23 @@ class VdcAdaptation:
     upper_ratio: float = 4.0
     filter_bandwidth: float = 2.0 * math.pi
     decimation: int = 10
-    prior_std: float = 0.5
+    prior_std: tuple[float, ...] = (0.1, 0.5, 0.5, 0.5)
     torque_noise_std: float = 60.0
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         'lower_ratio': Range(0.0, 1.0), 'upper_ratio': Range(1.0),
         'filter_bandwidth': POSITIVE, 'decimation': Range(1.0, 1000.0),
-        'prior_std': POSITIVE, 'torque_noise_std': POSITIVE}
+        'torque_noise_std': POSITIVE}
 
     def validate(self) -> VdcAdaptation:
         """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
         if self.method not in ADAPTATION_METHODS:
             raise ControllerError(f'adaptation.method = {self.method!r}: must be one of '
                                   f'{ADAPTATION_METHODS}')
+        if len(self.prior_std) != 4 or not all(math.isfinite(p) and p > 0.0
+                                                for p in self.prior_std):
+            raise ControllerError(f'adaptation.prior_std = {self.prior_std!r}: needs 4 '
+                                  'entries, each finite and > 0')
         if isinstance(self.decimation, bool) or not isinstance(self.decimation, int):
             raise ControllerError(f'adaptation.decimation = {self.decimation!r}: must be an '
                                   'integer')
