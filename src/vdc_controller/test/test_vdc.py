@@ -209,7 +209,7 @@ def test_retune_projects_the_estimates_into_the_new_bounds():
                        lower_ratio=0.2, upper_ratio=4.0)
     cfg = VdcConfig(adaptation=ad).validate()
     ctrl = VdcController(cfg, DT)
-    for k in range(200):
+    for _ in range(200):
         ctrl.update(Reference(0.3, 0.1, -0.5), SensorSample(0.2, 6e6, 4.5e6, 1e7))
     nominal = cfg.model.estimates()
     moved = [e / n for e, n in zip(ctrl.estimates[:4], nominal[:4], strict=True)]
