@@ -87,3 +87,31 @@ def test_critical_gain_search_finds_the_boundary():
     assert result.gains.kp == pytest.approx(1.5, rel=1e-3)
     with pytest.raises(ControllerError, match='k_low'):
         find_critical_gain(experiment, 10.0, 30.0)
+
+
+@pytest.mark.parametrize('kd, omega_d, level', [(0.0, 0.0, 10.0), (1.0, 5.0, 5.0)])
+def test_the_integral_freezes_where_the_whole_trial_output_reaches_the_limit(kd, omega_d,
+                                                                              level):
+    # p = 0.01 V, d = kd omega_d: the integral stops growing once p + i + d would exceed
+    # 10 V, so i ends just below level - p.
+    pid = PidController(PidGains(kp=1.0, ki=1000.0, kd=kd, u_max=10.0), 1e-3)
+    out = None
+    for _ in range(3000):
+        out = pid.update(Reference(0.01, omega_d, 0.0), sample(0.0))
+    assert level - 0.01 - 1000.0 * 0.01 * 1e-3 <= out.i_term <= level - 0.01
+
+
+def test_the_held_output_reports_the_integral_it_keeps():
+    pid = PidController(PidGains(kp=1.0, ki=3.0, kd=0.0), 1e-3)
+    for _ in range(100):
+        pid.update(Reference(0.1, 0.0, 0.0), sample(0.0))
+    assert pid.held().i_term == pytest.approx(3.0 * 100 * 0.1 * 1e-3)
+    assert pid.held().u == 0.0
+
+
+def test_an_unfinished_rise_at_the_end_is_no_peak():
+    # A sustained oscillation cut 0.02 s before a crest: three peaks, ratio 1.
+    t = np.arange(0.0, 1.28, 1e-3)
+    ratio, period = oscillation_metrics(t, np.sin(2 * math.pi * t / 0.4))
+    assert ratio == pytest.approx(1.0, abs=1e-3)
+    assert period == pytest.approx(0.4, rel=1e-2)

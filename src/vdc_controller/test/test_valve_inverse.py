@@ -80,3 +80,30 @@ def test_signed_sqrt_without_laminar_region_is_the_thesis_function():
 def test_validation_names_the_field():
     with pytest.raises(ControllerError, match='c_p1'):
         vi.ValveModel(c_p1=-1.0).validate()
+
+
+def test_chamber_lengths_include_the_dead_volumes():
+    phi = 0.7
+    r = MODEL.transmission_ratio
+    length_a, length_b = MODEL.chamber_lengths(phi)
+    assert length_a == pytest.approx(MODEL.dead_volume_a / MODEL.area_a + r * phi, rel=1e-12)
+    assert length_b == pytest.approx(MODEL.dead_volume_b / MODEL.area_b
+                                     + r * (2.0 * math.pi - phi), rel=1e-12)
+
+
+def test_regressor_and_gains_are_3_53_to_3_57_with_a_tank_pressure():
+    # A 2 bar return line: every V(p - p_r) of (3.53) shows p_r.
+    model = vi.ValveModel(tank_pressure=2e5, c_p1=3e-8, c_n1=4e-8, c_p2=5e-8, c_n2=6e-8)
+    p_a, p_b, p_s = 6e6, 4e6, 1e7
+    la, lb = LENGTHS
+    v = vi.signed_sqrt
+    dpl = model.laminar_pressure
+    assert vi.valve_regressor(2.0, p_a, p_b, p_s, LENGTHS, model) == pytest.approx(
+        (v(p_s - p_a, dpl) / la * 2.0, 0.0, 0.0, v(p_b - 2e5, dpl) / lb * 2.0), rel=1e-12)
+    assert vi.valve_regressor(-2.0, p_a, p_b, p_s, LENGTHS, model) == pytest.approx(
+        (0.0, v(p_a - 2e5, dpl) / la * -2.0, v(p_s - p_b, dpl) / lb * -2.0, 0.0), rel=1e-12)
+    g_pos, g_neg = vi.branch_gains(p_a, p_b, p_s, LENGTHS, model)
+    assert g_pos == pytest.approx(3e-8 * v(p_s - p_a, dpl) / la + 6e-8 * v(p_b - 2e5, dpl) / lb,
+                                  rel=1e-12)  # (3.56)
+    assert g_neg == pytest.approx(4e-8 * v(p_a - 2e5, dpl) / la + 5e-8 * v(p_s - p_b, dpl) / lb,
+                                  rel=1e-12)  # (3.57)

@@ -220,3 +220,13 @@ def test_retune_projects_the_estimates_into_the_new_bounds():
     ctrl.retune(narrow)
     for e, n, r in zip(ctrl.estimates[:4], nominal[:4], moved, strict=True):
         assert e == pytest.approx(min(max(r, 0.9), 1.1) * n, rel=1e-12)
+
+
+def test_the_terms_are_named_as_the_status_message_documents():
+    ctrl = VdcController(VdcConfig(bsi_placement='motion').validate(), DT)
+    names = [t.name for t in ctrl.term_specs()]
+    assert names[8:13] == ['theta_b_1', 'theta_b_2', 'theta_b_3', 'backlash_offset',
+                           'backlash_lost_motion']
+    assert names[13:] == [f'estimate_{n}' for n in ESTIMATE_NAMES]
+    out = ctrl.update(Reference(0.2, 0.0, 0.0), SensorSample(0.2, 6e6, 4.5e6, 1e7))
+    assert list(out.terms()) == names
