@@ -107,3 +107,11 @@ def test_regressor_and_gains_are_3_53_to_3_57_with_a_tank_pressure():
                                   rel=1e-12)  # (3.56)
     assert g_neg == pytest.approx(4e-8 * v(p_a - 2e5, dpl) / la + 5e-8 * v(p_s - p_b, dpl) / lb,
                                   rel=1e-12)  # (3.57)
+
+
+def test_chamber_lengths_never_fall_below_a_tenth_of_the_dead_length():
+    # Past the end stops (a wrong calibration, a sensor fault) the lengths stay positive.
+    length_a, _ = MODEL.chamber_lengths(-2.0)
+    _, length_b = MODEL.chamber_lengths(2.0 * math.pi + 2.0)
+    assert length_a == pytest.approx(0.1 * MODEL.dead_volume_a / MODEL.area_a, rel=1e-12)
+    assert length_b == pytest.approx(0.1 * MODEL.dead_volume_b / MODEL.area_b, rel=1e-12)
