@@ -27,6 +27,7 @@ run_module() {  # name slot
   rm -rf "$tree" && mkdir -p "$tree"
   cp -r src config conftest.py pyproject.toml "$tree"/
   local module=src/vdc_controller/vdc_controller/$name.py
+  cp "$module" "$ROOT/$OUT/$name.source.py"  # the lines the report quotes
   local config=$ROOT/$OUT/$name.toml session=$ROOT/$OUT/$name.sqlite
   local tests=TESTS_$name
   sed -e "s|@MODULE@|$module|" -e "s|@PYTHONPATH@|$SRC|" -e "s|@PYTHON@|$ROOT/$PY|" \

@@ -21,23 +21,28 @@ def records(session: Path) -> list[tuple[dict, dict | None]]:
 
 def main(out: Path) -> int:
     """Print the markdown summary of every ``*.sqlite`` session in ``out``."""
-    print('| module | mutants | killed | survived | incompetent | pending |')
-    print('|---|---|---|---|---|---|')
+    print('| module | mutants run | killed | survived | incompetent | pending | filtered out |')
+    print('|---|---|---|---|---|---|---|')
     survivors = []
     for session in sorted(out.glob('*.sqlite')):
-        counts = {'killed': 0, 'survived': 0, 'incompetent': 0, 'pending': 0}
+        counts = {'killed': 0, 'survived': 0, 'incompetent': 0, 'pending': 0, 'skipped': 0}
         for item, result in records(session):
+            if (result or {}).get('worker_outcome') == 'skipped':  # not a sign or gain
+                counts['skipped'] += 1
+                continue
             outcome = (result or {}).get('test_outcome') or 'pending'
             counts[outcome] = counts.get(outcome, 0) + 1
             if outcome == 'survived':
+                source = out / f'{session.stem}.source.py'  # the module as mutated
+                lines = source.read_text().splitlines() if source.exists() else []
                 for mutation in item['mutations']:
-                    path = Path(mutation['module_path'])
                     line = mutation['start_pos'][0]
-                    text = path.read_text().splitlines()[line - 1].strip() if path.exists() else ''
-                    survivors.append((path.name, line, mutation['operator_name'], text))
-        total = sum(counts.values())
+                    text = lines[line - 1].strip() if line <= len(lines) else ''
+                    survivors.append((f'{session.stem}.py', line, mutation['operator_name'],
+                                      text))
+        total = sum(counts.values()) - counts['skipped']
         print(f'| {session.stem}.py | {total} | {counts["killed"]} | {counts["survived"]} | '
-              f'{counts["incompetent"]} | {counts["pending"]} |')
+              f'{counts["incompetent"]} | {counts["pending"]} | {counts["skipped"]} |')
     print()
     print('Survivors:')
     print()

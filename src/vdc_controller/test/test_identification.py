@@ -96,3 +96,26 @@ def test_a_restart_keeps_the_estimate_and_empties_the_filters():
         ident.update(HANGING + 0.3, 0.0, 500.0)
     assert ident.ratios == ratios and ident.covariance == covariance
     assert ident.updates == updates
+
+
+def test_one_least_squares_update_is_the_bayesian_one():
+    # x1 = x0 + P0 phi e / (sigma^2 + phi^T P0 phi), P1 = P0 - P0 phi phi^T P0 / (...),
+    # with P0 = diag(prior)^2 and sigma = 60 N m.
+    ident = ArmIdentifier(NOMINAL, HANGING, EPS, 2.0 * math.pi, 1e-3, 10, PRIOR, 60.0)
+    k = 0
+    while ident.updates == 0:
+        t = k * 1e-3
+        theta = HANGING + 0.2 * math.sin(t)
+        ident.update(theta, 0.2 * math.cos(t), 500.0 * math.sin(t) + 300.0)
+        k += 1
+    phi = ident.regressor()
+    x0 = [1.0] * 4
+    p0 = [p * p for p in PRIOR]
+    error = ident.last_error
+    denominator = 60.0 ** 2 + sum(p0[i] * phi[i] * phi[i] for i in range(4))
+    for i in range(4):
+        assert ident.ratios[i] == pytest.approx(x0[i] + p0[i] * phi[i] * error / denominator,
+                                                rel=1e-12)
+        for j in range(4):
+            expected = (p0[i] if i == j else 0.0) - p0[i] * phi[i] * p0[j] * phi[j] / denominator
+            assert ident.covariance[i][j] == pytest.approx(expected, rel=1e-12, abs=1e-18)
