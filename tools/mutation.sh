@@ -15,7 +15,7 @@ MODULES=${MODULES:-"backlash vdc valve_inverse pid identification"}
 mkdir -p "$OUT"
 # The tests each module's mutants face, fastest and closest first.
 C=src/vdc_controller/test E=src/vdc_experiments/test
-TESTS_vdc="$C/test_vdc.py $C/test_adaptation_bounds.py $C/test_supervisor.py $E/test_identification.py $E/test_closed_loop.py"
+TESTS_vdc="$C/test_vdc.py $C/test_presets.py $C/test_adaptation_bounds.py $C/test_supervisor.py $E/test_identification.py $E/test_closed_loop.py"
 TESTS_backlash="$C/test_backlash.py $E/test_identification.py $C/test_adaptation_bounds.py"
 TESTS_valve_inverse="$C/test_valve_inverse.py $C/test_vdc.py $E/test_identification.py"
 TESTS_identification="$C/test_identification.py $E/test_identification.py"

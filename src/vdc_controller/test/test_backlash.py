@@ -329,3 +329,12 @@ def test_a_next_reversal_just_after_the_window_still_disqualifies_it():
         inv.offset_rate(-100.0 if t < 2.0 or t >= 3.65 else 100.0)
         inv.observe(math.radians(0.05) if t >= 2.1 else 0.0, 0.0)
     assert inv.reversals == 0
+
+
+def test_the_width_is_bounded_by_twice_c_max_about_the_kept_centre():
+    # Centre 0.1, c_max 0.3: a huge lost motion takes the width to its bound 0.6, so c_l
+    # ends at 0.1 - 0.3 = -0.2 (c_r at its own bound 0.3), not at -c_max.
+    gains = MotionBacklashGains(c_r0=0.3, c_l0=-0.1, c_max=0.3, gamma=1.9)
+    inv = MotionBacklashInverse(gains, 1e-3)
+    reversal_run(inv, 1, math.radians(2.0), lambda t: 0.0)
+    assert inv.c == pytest.approx([0.3, -0.2], rel=1e-9)
