@@ -4,6 +4,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from vdc_common.runlog import RunLog
 from vdc_controller import registry
@@ -57,3 +58,28 @@ def test_command_line_validates_its_arguments(capsys):
     except SystemExit as exc:
         assert exc.code == 2
     assert 'unknown runs' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('args, words', [
+    (['--set-controller', 'vdc.lamda=5'], 'unknown parameter vdc.lamda'),
+    (['--set-controller', 'motion_bsi.c_r0'], 'expected NAME=VALUE'),
+    (['--profile', 'ramp'], 'profile'),
+    (['--profile', 'sine', '--set-profile', 'frequency=-1'], 'frequency'),
+])
+def test_bad_controller_and_profile_overrides_are_named(args, words, capsys):
+    with pytest.raises(SystemExit) as exc:
+        offline.main(['--duration', '1', *args])
+    assert exc.value.code == 2
+    assert words in capsys.readouterr().err
+
+
+def test_a_cell_of_the_robustness_matrix_reruns_from_the_command_line(tmp_path):
+    # The overrides reach the plant, the law and the reference: the gap estimate starts
+    # at 0 and the reference is the sine at 3 rad/s.
+    offline.main(['--duration', '2', '--only', 'vdc_bsi', '--no-plots', '--workers', '1',
+                  '--out', str(tmp_path), '--set-controller', 'motion_bsi.c_r0=0.0',
+                  '--set-controller', 'motion_bsi.c_l0=0.0', '--set-plant', 'load_mass=191.1',
+                  '--profile', 'sine', '--set-profile', 'frequency=3.0'])
+    log = RunLog.load(tmp_path / 'vdc_bsi.npz')
+    assert log.theta_b1[0] == 0.0 and log.theta_b3[0] == 0.0
+    assert log.omega_d[0] == pytest.approx(3.0 * math.radians(10.0))
