@@ -38,8 +38,12 @@ Valve command: s = invert(u_fd) of (3.61) (``valve_inverse``). With s exact, (3.
 mechanical subsystem's power term (y_r_dot - y_dot)(f_cr - f_c) in the accompanying function
 v = v_m + v_f / k_x: the virtual stability of 3.4-3.6.
 
-Parameter adaptation (off in the thesis presets): each estimate follows the P function
-(2.24) with driving signals (3.16)-(3.17) and (3.68)-(3.70)::
+Parameter adaptation (``vdc_adaptive``; off in the thesis presets). With
+``adaptation.method: least_squares`` (the default) J, mgl, T_C and b are identified from the
+pressure torque (``identification.ArmIdentifier``, which explains why the tracking error
+alone cannot separate them on the thesis sine). With ``p_function``, and for the fluid and
+valve estimates always, each estimate follows the P function (2.24) with driving signals
+(3.16)-(3.17) and (3.68)-(3.70)::
 
     s_m = Y_m^T (w_r - w),   s_f = Y_f^T (w_r - w) / 1  (torque units, (3.68)),
     s_c = (f_pr - f_p) Y_c^T,   s_v = -(f_pr - f_p) Y_v(s)^T
