@@ -70,14 +70,17 @@ def test_the_velocity_is_exact_now_on_a_constant_acceleration(window):
     # The least-squares slope of a parabola is the velocity at the window's centre; the
     # reference acceleration carries it (N - 1) T / 2 forward, to this tick.
     cfg = VdcConfig(gains=VdcGains(velocity_window=window)).validate()
-    ctrl = VdcController(cfg, DT)
-    a = 0.7
+    assert_velocity_exact_on_a_parabola(VdcController(cfg, DT), 40)
+
+
+def assert_velocity_exact_on_a_parabola(ctrl, ticks, a=0.7):
+    """theta = 0.2 + a t^2 / 2 for ``ticks`` periods: the last velocity is a t exactly."""
     out = None
-    for k in range(40):
+    for k in range(ticks):
         t = k * DT
         out = ctrl.update(Reference(0.2, a * t, a), SensorSample(0.2 + 0.5 * a * t * t, 5e6,
                                                                   4e6, 1e7))
-    assert out.omega == pytest.approx(a * 39 * DT, rel=1e-9)
+    assert out.omega == pytest.approx(a * (ticks - 1) * DT, rel=1e-9)
 
 
 def test_positive_error_drives_positive_command():
@@ -194,13 +197,7 @@ def test_retune_to_another_velocity_window_keeps_the_velocity_exact():
     cfg = VdcConfig(gains=VdcGains(velocity_window=6)).validate()
     ctrl = VdcController(cfg, DT)
     ctrl.retune(cfg.replace(gains=VdcGains(velocity_window=24)))
-    a = 0.7
-    out = None
-    for k in range(60):
-        t = k * DT
-        out = ctrl.update(Reference(0.2, a * t, a), SensorSample(0.2 + 0.5 * a * t * t, 5e6,
-                                                                  4e6, 1e7))
-    assert out.omega == pytest.approx(a * 59 * DT, rel=1e-9)
+    assert_velocity_exact_on_a_parabola(ctrl, 60)
 
 
 def test_retune_projects_the_estimates_into_the_new_bounds():

@@ -382,14 +382,21 @@ class MotionBacklashInverse:
             raise ControllerError(f'control period = {period!r}: must be > 0')
         self.period = period
         self._history = []
-        self.retune(gains)
+        self._set_gains(gains)
         self.reset()
 
     def retune(self, gains: MotionBacklashGains) -> None:
         """Use new (validated) gains from now on, keeping the gaps projected into the box.
 
-        New window lengths empty the history and drop the pending reversals.
+        Windows of another total length empty the history: what was recorded before is
+        not used, as after a gap (``resume``).
         """
+        if self._set_gains(gains):
+            self.resume()
+        self.c = [clip(self.c[0], 0.0, gains.c_max), clip(self.c[1], -gains.c_max, 0.0)]
+
+    def _set_gains(self, gains: MotionBacklashGains) -> bool:
+        """Take validated gains and their windows in ticks; True if the history was renewed."""
         self.gains = gains.validate()
         dt = self.period
         self._lead = int(round(gains.lead_window / dt))
@@ -399,11 +406,10 @@ class MotionBacklashInverse:
         self._edges = (-lead - 2 * base, -lead - base, -lead, lag, lag + base, lag + 2 * base)
         self._weights = baseline_weights(self._edges)
         size = 2 * lead + lag + 4 * base + 2
-        if len(self._history) != size:
-            self._history = [0.0] * size
-            self._events = []
-        if hasattr(self, 'c'):
-            self.c = [clip(self.c[0], 0.0, gains.c_max), clip(self.c[1], -gains.c_max, 0.0)]
+        if len(self._history) == size:
+            return False
+        self._history = [0.0] * size
+        return True
 
     def reset(self) -> None:
         """Initial gaps, no flank, zero offset, empty history."""

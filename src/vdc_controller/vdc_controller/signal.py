@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import operator
 from collections import deque
 
 from vdc_controller.errors import ControllerError
@@ -53,9 +54,7 @@ class HarrisonStotenDerivative:
         if not samples:
             samples.extend([x] * self.window)
         samples.appendleft(x)
-        total = 0.0
-        for w, value in zip(self._weights, samples, strict=True):
-            total += w * value
+        total: float = sum(map(operator.mul, self._weights, samples))
         return total / (self._denominator * dt)
 
 

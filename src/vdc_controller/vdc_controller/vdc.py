@@ -176,6 +176,16 @@ class AdaptationMethod(StrEnum):
 
 ADAPTATION_METHODS = tuple(m.value for m in AdaptationMethod)
 BSI_PLACEMENTS = tuple(p.value for p in BsiPlacement)
+
+
+def require_integer(name: str, value: object) -> None:
+    """Raise ControllerError unless ``value`` is an int (a bool is not).
+
+    Raises:
+        ControllerError: naming ``name``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ControllerError(f'{name} = {value!r}: must be an integer')
 FORCE_RATE_SOURCES = tuple(s.value for s in ForceRateSource)
 
 
@@ -218,9 +228,7 @@ class VdcGains:
     def validate(self) -> VdcGains:
         """Raise ControllerError naming an invalid gain and its range."""
         check_fields(self, self.RANGES, 'vdc.', ControllerError)
-        if isinstance(self.velocity_window, bool) or not isinstance(self.velocity_window, int):
-            raise ControllerError(f'vdc.velocity_window = {self.velocity_window!r}: must be an '
-                                  'integer')
+        require_integer('vdc.velocity_window', self.velocity_window)
         if self.force_rate_source not in FORCE_RATE_SOURCES:
             raise ControllerError(f'vdc.force_rate_source = {self.force_rate_source!r}: '
                                   f'must be one of {FORCE_RATE_SOURCES}')
@@ -312,9 +320,7 @@ class VdcAdaptation:
                                                 for p in self.prior_std):
             raise ControllerError(f'adaptation.prior_std = {self.prior_std!r}: needs 4 '
                                   'entries, each finite and > 0')
-        if isinstance(self.decimation, bool) or not isinstance(self.decimation, int):
-            raise ControllerError(f'adaptation.decimation = {self.decimation!r}: must be an '
-                                  'integer')
+        require_integer('adaptation.decimation', self.decimation)
         if len(self.rho) != len(ESTIMATE_NAMES):
             raise ControllerError(f'adaptation.rho needs {len(ESTIMATE_NAMES)} entries')
         for name, rho in zip(ESTIMATE_NAMES, self.rho, strict=False):
@@ -700,19 +706,21 @@ class VdcController:
                      -force_err * y_v[0], -force_err * y_v[1], -force_err * y_v[2],
                      -force_err * y_v[3])
             ad = cfg.adaptation
-            est = Estimates._make([
-                projected_step(e, s_i, rho, ad.lower_ratio * nominal,
-                               ad.upper_ratio * nominal, dt)
-                for e, s_i, rho, nominal in zip(est, drive, ad.rho, self._nominal,
-                                                strict=True)])
+            # The identifier's J, mgl, T_C, b (least squares) come first; the rest follow
+            # the P function.
+            identified: list[float] = []
             identifier = self._identifier
             if identifier is not None:
                 identifier.update(theta, reference.omega, r * f_p)
-                mechanical = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
+                identified = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
                               for e, n in zip(identifier.estimates(), self._nominal,
                                               strict=False)]
-                est = est._replace(inertia=mechanical[0], gravity_moment=mechanical[1],
-                                   coulomb=mechanical[2], viscous=mechanical[3])
+            first = len(identified)
+            est = Estimates._make(identified + [
+                projected_step(e, s_i, rho, ad.lower_ratio * nominal,
+                               ad.upper_ratio * nominal, dt)
+                for e, s_i, rho, nominal in zip(est[first:], drive[first:], ad.rho[first:],
+                                                self._nominal[first:], strict=True)])
             self.estimates = est
         return VdcOutput(
             u=u, u_d=u_d, error=error, omega=omega, omega_r=omega_r, omega_r_dot=omega_r_dot,

@@ -18,17 +18,18 @@ import math
 import multiprocessing
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from hydraulic_plant_sim import HydraulicPlant
+from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from trajectory_gen import Profile
 from vdc_common.runlog import RunLog
 from vdc_controller import registry
+from vdc_controller.law import ControlLaw
 from vdc_experiments import closed_loop, config
 from vdc_experiments.report import format_table, summarize, thesis_comparison
 
@@ -98,19 +99,21 @@ def make_profile(spec: ProfileSpec | None) -> Profile:
     return config.reference_profile(kind=spec.kind, overrides=spec.overrides)
 
 
+def make_run(law_name: str, overrides: Mapping[str, Any], params: PlantParams,
+             profile: Profile, dt: float) -> tuple[ControlLaw[Any], HydraulicPlant]:
+    """The law (controller.yaml with ``overrides``) and the plant at rest at theta_d(0)."""
+    law = registry.make_law(law_name, {**config.controller_parameters(), **overrides}, dt)
+    return law, HydraulicPlant(params, theta0=profile(0.0)[0], period=dt)
+
+
 def run_one(spec: RunSpec, duration: float, dt: float, out: Path | None,
             quiet: bool = False, plant_overrides: dict[str, Any] | None = None,
             profile_spec: ProfileSpec | None = None
             ) -> tuple[str, dict[str, Any], RunLog, float]:
     """Simulate one run; return its name, summary entry, log and wall time [s]."""
-    flat = config.controller_parameters()
-    flat.update(spec.overrides)
-    law = registry.make_law(spec.law, flat, dt)
-    params = config.plant_params()
-    if plant_overrides:
-        params = params.replace(**plant_overrides)
+    params = config.plant_params().replace(**(plant_overrides or {}))
     profile = make_profile(profile_spec)
-    plant = HydraulicPlant(params, theta0=profile(0.0)[0], period=dt)
+    law, plant = make_run(spec.law, spec.overrides, params, profile, dt)
     progress = None if quiet else _progress_printer(spec.name, duration)
     start = time.perf_counter()
     log = closed_loop.run(law, plant, profile, duration, progress,

@@ -33,17 +33,18 @@ from typing import Any
 
 import numpy as np
 
-from hydraulic_plant_sim import HydraulicPlant, PlantParams
-from vdc_common.units import DEG, RAD2DEG
-from vdc_controller import registry
+from hydraulic_plant_sim import PlantParams
+from hydraulic_plant_sim.params import ARCMIN
+from vdc_common.units import RAD2DEG
+from vdc_controller.identification import N_PARAMETERS
 from vdc_controller.law import ControlLaw, LawOutput
 from vdc_controller.types import Reference, Sample
+from vdc_controller.vdc import ESTIMATE_NAMES
 from vdc_experiments import closed_loop, config
-from vdc_experiments.offline import ProfileSpec, make_profile
+from vdc_experiments.offline import ProfileSpec, make_profile, make_run
 from vdc_experiments.report import summarize
 
 NOMINAL = PlantParams()
-ARCMIN = DEG / 60.0
 _EDGES = ('c_p1', 'c_n1', 'c_p2', 'c_n2')
 
 #: Plant cases: name -> ``PlantParams`` overrides. The controllers keep their models.
@@ -182,11 +183,10 @@ def run_cell(case: LawCase, plant_name: str, reference: str, duration: float
              ) -> dict[str, Any]:
     """One cell: summary, final estimates, the truth, and the estimate traces."""
     params = config.plant_params().replace(**PLANTS[plant_name])
-    flat = {**config.controller_parameters(), **case.overrides,
-            **gap_overrides(case, params)}
-    law = Tracing(registry.make_law(case.law, flat, 1e-3))
     profile = make_profile(REFERENCES[reference])
-    plant = HydraulicPlant(params, theta0=profile(0.0)[0], period=1e-3)
+    inner, plant = make_run(case.law, {**case.overrides, **gap_overrides(case, params)},
+                            params, profile, 1e-3)
+    law = Tracing(inner)
     log = closed_loop.run(law, plant, profile, duration)
     entry = summarize(log)
     final = law.rows[-1] if law.rows else {}
@@ -282,7 +282,7 @@ def gap_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]:
     return '\n'.join(lines), ok_all
 
 
-IDENTIFIED = ('inertia', 'gravity_moment', 'coulomb', 'viscous')
+IDENTIFIED = ESTIMATE_NAMES[:N_PARAMETERS]  # J, mgl, T_C, b
 
 
 def identification_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]:
