@@ -338,3 +338,18 @@ def test_the_width_is_bounded_by_twice_c_max_about_the_kept_centre():
     inv = MotionBacklashInverse(gains, 1e-3)
     reversal_run(inv, 1, math.radians(2.0), lambda t: 0.0)
     assert inv.c == pytest.approx([0.3, -0.2], rel=1e-9)
+
+
+def test_retune_to_other_window_lengths_drops_what_was_recorded_before():
+    # New windows at 1.5 s renew the history. The reversal at 2 s has its window from
+    # 0.65 s on, so it would read the zeroed entries before 1.5 s as a jump in the
+    # integral of lambda e (e is a steady 1 mrad): it is not used.
+    inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
+    dt = inv.period
+    for k in range(5000):
+        t = k * dt
+        if k == 1500:
+            inv.retune(MotionBacklashGains(baseline_window=0.5))
+        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
+        inv.observe(1e-3, 5.0)
+    assert inv.reversals == 0
