@@ -27,6 +27,7 @@ vdc_controller:
       viscous: 100.0                # [N m s/rad] estimate: nominal; not identified in the thesis
       friction_velocity: 2.0e-3     # [rad/s] estimate: smoothing of the Coulomb regressor
       inv_bulk_modulus: 8.333333e-10  # [1/Pa] Table B.3: 1 / 1200 MPa
+      contact_stiffness: 5.0e+5      # [N m/rad] estimate: as plant.yaml (spline mesh + shaft torsion); the piston's wind-up in the hydraulic identifier (identification.py)
     valve:
       c_p1: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
       c_n1: 3.564e-8                # [m^3/(s V sqrt(Pa))] Table B.2
@@ -41,6 +42,8 @@ vdc_controller:
       transmission_ratio: 0.010535  # [m/rad] thesis 1.3: 2500 N m at 210 bar on A_A (3.64: u2 l0 / 2 pi)
       min_gain: 1.0e-3              # [m^2/(s V)] estimate: g_min of the damped inverse (valve_inverse.invert), 16 % of g+ at 50/50 bar; no saturation pulses on the 2 Hz chirp (docs/derivations.md)
       voltage_limit: 10.0           # [V] datasheet 4WRPEH
+      spool_bandwidth: 100.0        # [Hz] datasheet 4WRPEH: 100 Hz at +-5 % signal; the hydraulic identifier's spool model
+      spool_damping: 0.7            # [-] estimate: as plant.yaml, a typical second-order fit of a servo valve
     bsi:
       theta_b0: [0.05, 0.25, -0.05]  # [V, -, V] thesis 4.4.2 (0.05, 0.25, 0.05); third sign fixed: c_l <= 0 (2.61)
       m_min: 0.1                    # [-] estimate: m_1 of (2.61)
@@ -71,6 +74,9 @@ vdc_controller:
       decimation: 10                # [-] estimate: 100 Hz updates, the filtered signals carry nothing faster
       prior_std: [0.1, 0.5, 0.5, 0.5]  # [-] estimate: 1 sigma of J, mgl, T_C, b / nominal; J follows from the masses (Table B.1, 1.3), so on the thesis sine, where only mgl - J is excited, J stays near it (at 0.5 it ran to its 0.2x bound)
       torque_noise_std: 60.0        # [N m] estimate: the filtered residual is correlated over ~0.3 s, so 60 rather than its 13 N m rms (docs/derivations.md)
+      hydraulics: true              # [-] issue 11: identify the valve gain k, 1/beta and the gap ratio g from the pressure force (identification.HydraulicIdentifier)
+      hydraulic_prior_std: [0.3, 0.3, 0.5]  # [-] estimate: 1 sigma of k (a servo valve's rated-flow spread), 1/beta (air content) and g (the inverse's gap error)
+      flow_noise_std: 1.0e-4        # [m^2/s] estimate: chosen on the robustness matrix (at 2e-5, the residual's level, g and 1/beta traded on sin(3t)'s gap cells); checked on its held-out cells (docs/derivations.md)
     supervisor:
       stale_timeout: 0.02           # [s] issue 6: no encoder or pressure message for 20 ms -> 0 V
       check_period: 0.002           # [s] estimate: age check every 2 periods; reaction <= 22 ms

@@ -1,10 +1,17 @@
-"""The state-variable filter and the least-squares arm identifier against their equations."""
+"""The state-variable filter, the spool model and the arm and hydraulic identifiers against
+their equations."""
 
 import math
 
 import pytest
 
-from vdc_controller.identification import ArmIdentifier, SecondOrderFilter
+from vdc_controller.identification import (
+    ArmIdentifier,
+    HydraulicIdentifier,
+    SecondOrderFilter,
+    SpoolModel,
+)
+from vdc_controller.valve_inverse import ValveModel
 
 NOMINAL = (153.23, 1532.6, 20.0, 100.0)
 HANGING = math.radians(12.0)
@@ -119,3 +126,98 @@ def test_one_least_squares_update_is_the_bayesian_one():
         for j in range(4):
             expected = (p0[i] if i == j else 0.0) - p0[i] * phi[i] * p0[j] * phi[j] / denominator
             assert ident.covariance[i][j] == pytest.approx(expected, rel=1e-12, abs=1e-18)
+
+
+def test_the_spool_model_follows_the_second_order_step_response():
+    # s'' = w^2 (1 - s) - 2 zeta w s' from rest: s(t) = 1 - e^(-zeta w t) sin(w_d t + acos
+    # zeta) / sqrt(1 - zeta^2), w_d = w sqrt(1 - zeta^2).
+    zeta, w = 0.7, 2.0 * math.pi * 100.0
+    spool = SpoolModel(100.0, zeta, 1e-3)
+    w_d = w * math.sqrt(1.0 - zeta * zeta)
+    for k in range(1, 30):
+        t = k * 1e-3
+        exact = 1.0 - (math.exp(-zeta * w * t) * math.sin(w_d * t + math.acos(zeta))
+                       / math.sqrt(1.0 - zeta * zeta))
+        assert spool.update(1.0) == pytest.approx(exact, abs=1e-9), k
+    spool.reset()
+    assert spool.position == 0.0 and spool.velocity == 0.0
+
+
+VALVE = ValveModel()
+INV_BETA = 1.0 / 1.2e9
+STIFFNESS = 5.0e5
+
+
+def hydraulic_data(truth, duration, excite=True):
+    """Yield (theta, offset, u_f0, f_p) that satisfy (3.50)-(3.51) exactly.
+
+    The shaft swings on a multi-sine; the pressure force is a torque profile / r; the piston
+    is at theta + g o + r f_p / k_s with o the inverse's offset (+-c, flipping with the
+    torque's sign); the flow the nominal model predicts is u_f0 = u_f / k with
+    u_f = (A_A/L_A + A_B/L_B) y_dot + (1/beta) f_p_dot on the true piston.
+    """
+    k_true, inv_beta_true, g_true = truth
+    r = VALVE.transmission_ratio
+    c = math.radians(10.0 / 60.0)
+    for n in range(int(duration / 1e-3)):
+        t = n * 1e-3
+        w2 = 2.0 * math.pi * (1.0 if excite else 0.0)
+        a2 = math.radians(1.0) if excite else 0.0
+        theta = 0.3 + math.radians(10.0) * math.sin(t) + a2 * math.sin(w2 * t)
+        omega = math.radians(10.0) * math.cos(t) + a2 * w2 * math.cos(w2 * t)
+        torque = 1500.0 * math.sin(t + 0.4) + 300.0 * math.sin(3.0 * t)
+        torque_rate = 1500.0 * math.cos(t + 0.4) + 900.0 * math.cos(3.0 * t)
+        f_p, f_p_dot = torque / r, torque_rate / r
+        # The offset moves between the flanks at 0.5 rad/s, as the motion inverse's does.
+        sign = math.tanh(torque / 20.0)
+        offset = c * sign
+        offset_rate = c * (1.0 - sign * sign) * torque_rate / 20.0
+        piston = theta + g_true * offset + f_p / STIFFNESS * r
+        piston_rate = omega + g_true * offset_rate + f_p_dot / STIFFNESS * r
+        length_a, length_b = VALVE.chamber_lengths(piston)
+        a = VALVE.area_a / length_a + VALVE.area_b / length_b
+        flow = a * r * piston_rate + inv_beta_true * f_p_dot
+        yield theta, offset, flow / k_true, f_p
+
+
+def identify_hydraulics(truth, duration=60.0, excite=True):
+    ident = HydraulicIdentifier(VALVE, INV_BETA, STIFFNESS, 2.0 * math.pi, 1e-3, 10,
+                                (0.5, 0.5, 0.5), 2e-5)
+    for sample in hydraulic_data(truth, duration, excite):
+        ident.update(*sample)
+    return ident
+
+
+def test_the_hydraulic_identifier_finds_valve_gain_compressibility_and_offset():
+    # Every ratio 30-50 % off its prior of 1, in both directions.
+    truth = (1.3, 1.5 * INV_BETA, 0.7)
+    ident = identify_hydraulics(truth)
+    k, inv_beta, g = ident.estimates()
+    assert k == pytest.approx(1.3, rel=0.01)
+    assert inv_beta == pytest.approx(1.5 * INV_BETA, rel=0.03)
+    assert g == pytest.approx(0.7, rel=0.05)
+    assert ident.updates > 5000
+    # The other way round.
+    k, inv_beta, g = identify_hydraulics((0.7, 0.7 * INV_BETA, 1.3)).estimates()
+    assert (k, inv_beta / INV_BETA, g) == pytest.approx((0.7, 0.7, 1.3), rel=0.05)
+
+
+def test_the_hydraulic_identifier_learns_nothing_at_rest():
+    ident = HydraulicIdentifier(VALVE, INV_BETA, STIFFNESS, 2.0 * math.pi, 1e-3, 10,
+                                (0.3, 0.3, 0.5), 2e-5)
+    for _ in range(20000):
+        ident.update(0.3, 0.003, 0.0, 1.5e5)
+    assert ident.ratios == pytest.approx([1.0, 1.0, 1.0], abs=1e-9)
+
+
+def test_the_hydraulic_potential_is_the_integral_of_the_flow_term():
+    # dG/dphi = r (A_A / L_A + A_B / L_B): the regression's left side needs no velocity.
+    ident = HydraulicIdentifier(VALVE, INV_BETA, STIFFNESS, 2.0 * math.pi, 1e-3, 10,
+                                (0.3, 0.3, 0.5), 2e-5)
+    r = VALVE.transmission_ratio
+    for phi in (0.0, 0.3, 1.0, 3.0):
+        h = 1e-6
+        slope = (ident.potential(phi + h) - ident.potential(phi - h)) / (2.0 * h)
+        length_a, length_b = VALVE.chamber_lengths(phi)
+        assert slope == pytest.approx(r * (VALVE.area_a / length_a + VALVE.area_b / length_b),
+                                      rel=1e-6)

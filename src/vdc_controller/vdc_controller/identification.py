@@ -1,4 +1,4 @@
-"""Least-squares identification of the arm from the pressure torque (``vdc_adaptive``).
+"""Least-squares identification of the arm and of the hydraulics (``vdc_adaptive``).
 
 Why not the tracking error alone. The P-function laws (2.24) of chapter 3 move each
 estimate with its regressor times the velocity error w_r - w. That error is what every
@@ -40,13 +40,68 @@ It minimises sum(e^2) / sigma^2 + (x - 1)^T P_0^-1 (x - 1): in a direction the r
 does not excite (J against mgl on the thesis sine) the estimate stays at the prior and only
 the excited combination moves. There is no forgetting, so P cannot wind up without
 excitation. The estimates the law uses are x theta_0 clipped to the adaptation bounds.
+
+The hydraulics (``HydraulicIdentifier``). The mechanical estimates are only half of the
+model: with the valve 30 % stronger than the model the arm's exact J, mgl, T_C and b
+tracked worse than the nominal ones (0.403 against 0.343 deg on the thesis sine, because
+the nominal friction model's error offset part of the force path's excess gain), and on the
+chirp the tracking error rises from 0.059 to 0.155 deg when the model's 1/beta is 1.5x the
+fluid's. The pressure force obeys (3.50)-(3.51), with L_A = V_A / A_A, L_B = V_B / A_B
+(``valve_inverse``) and y = r phi the piston's travel::
+
+    (1/beta) f_p_dot + (A_A / L_A + A_B / L_B) y_dot = Y_v(s) theta_v
+
+A flow model whose four coefficients are all off by one factor k (a servo valve's rated
+flow spread, or its supply line) is theta_v = k theta_v0, so with u_f0 = Y_v(s) theta_v0,
+the flow function at the nominal coefficients::
+
+    (A_A / L_A + A_B / L_B) y_dot = k u_f0 - (1/beta) f_p_dot
+
+With dL_A/dphi = r and dL_B/dphi = -r the left side is the derivative of
+G(phi) = A_A ln L_A(phi) - A_B ln L_B(phi), so it is s H[G] and needs no velocity; f_p_dot
+is s H[f_p]. Three details decide whether the estimate is the fluid's 1/beta, measured on
+the nominal plant, where the truth is known (1/beta ratio 1):
+
+* **The piston is not the shaft.** phi = theta + o + tau / k_s: the shaft's angle, plus the
+  spline's gap on the loaded flank (the motion inverse's offset o), plus the spline's
+  wind-up under the torque tau = r f_p. With phi = theta the gap's crossing at every
+  reversal is flow without shaft motion, which the fit gave to 1/beta (1.6-2.4x on the
+  thesis sine and the chirp); the wind-up alone is a r^2 / k_s = 24 % of 1/beta.
+* **The gap is the inverse's estimate, which the chirp does not teach** (its reversals are
+  closer than the 1.75 s the lost-motion windows need). Its error is a third unknown g, the
+  ratio of the true offset to the inverse's, with the regressor
+  s H[G(theta_w + o) - G(theta_w)], theta_w = theta + tau / k_s (1/beta 1.19 on the nominal
+  chirp without it, 1.03 with it).
+* **The valve lags its command**: u_f0 is formed from the spool position of a model of the
+  valve's spool (``SpoolModel``, the datasheet's 100 Hz and 0.7) driven by the previous
+  period's command, the one that acted on the pressures just measured (a whole-period delay
+  instead gave 1/beta 1.32 and 0.89 at 2 and 4 periods).
+
+So the regression is, in x = (k, (1/beta) / (1/beta_0), g)::
+
+    s H[G(theta_w)] = k H[u_f0] - x_2 (1/beta_0) s H[f_p]
+                      - g s H[G(theta_w + o) - G(theta_w)]
+
+solved by the same recursive least squares with the prior x_0 = 1. On the thesis sine the
+compressibility term is about 7 % of the flow term and the chirp's 2 Hz raises it to 20 %;
+the prior holds what a reference does not excite. Where the net torque is mostly friction
+(10 deg sin(3t): inertia and gravity nearly cancel) f_p_dot is a pulse at each reversal, as
+the gap's crossing is, and g and 1/beta are nearly collinear; ``flow_noise_std`` is set
+above the residual's level so that such a direction stays near the prior
+(docs/derivations.md).
 """
 
 from __future__ import annotations
 
 import math
 
+from vdc_controller.valve_inverse import ValveModel
+
+#: Parameters of ``ArmIdentifier``: J, mgl, T_C, b.
 N_PARAMETERS = 4
+#: Parameters of ``HydraulicIdentifier``: k, 1/beta, g.
+N_HYDRAULIC = 3
+
 
 
 class SecondOrderFilter:
@@ -83,10 +138,111 @@ class SecondOrderFilter:
         self._state = (x + self._dt * v_next, v_next)
 
 
-class ArmIdentifier:
-    """Recursive least squares of (J, mgl, T_C, b) from the pressure torque.
+class RecursiveLeastSquares:
+    """Recursive least squares on ratios x = theta / theta_0 with a Gaussian prior.
 
     Attributes:
+        ratios: the estimate x [-].
+        covariance: P, row by row [-].
+        last_error: the last prediction error e (NaN before the first update).
+        updates: the number of updates made.
+    """
+
+    def __init__(self, prior_std: tuple[float, ...], noise_std: float) -> None:
+        """Start at x = 1 with P = diag(``prior_std``)^2 and measurement noise ``noise_std``."""
+        self._prior = tuple(prior_std)
+        self._sigma2 = noise_std * noise_std
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the prior."""
+        prior = self._prior
+        n = len(prior)
+        self.ratios = [1.0] * n
+        self.covariance = [[prior[i] * prior[i] if i == j else 0.0 for j in range(n)]
+                           for i in range(n)]
+        self.last_error = math.nan
+        self.updates = 0
+
+    def update(self, phi: tuple[float, ...], y: float) -> None:
+        """One step with the normalised regressor phi_n and the measurement y.
+
+        A non-finite error or gain leaves the estimate unchanged.
+        """
+        x = self.ratios
+        p = self.covariance
+        n = len(x)
+        error = y - sum(phi[i] * x[i] for i in range(n))
+        p_phi = [sum(p[i][j] * phi[j] for j in range(n)) for i in range(n)]
+        denominator = self._sigma2 + sum(phi[i] * p_phi[i] for i in range(n))
+        if not (math.isfinite(error) and math.isfinite(denominator)):
+            return
+        gain = [v / denominator for v in p_phi]
+        self.ratios = [x[i] + gain[i] * error for i in range(n)]
+        self.covariance = [[p[i][j] - gain[i] * p_phi[j] for j in range(n)] for i in range(n)]
+        self.last_error = error
+        self.updates += 1
+
+
+class _FilteredRegression:
+    """Shared bookkeeping: filters, settling, decimation and the least squares."""
+
+    def __init__(self, n_filters: int, bandwidth: float, dt: float, decimation: int,
+                 prior_std: tuple[float, ...], noise_std: float, n_parameters: int) -> None:
+        if len(prior_std) != n_parameters:
+            raise ValueError(f'prior_std needs {n_parameters} entries')
+        self._filters = tuple(SecondOrderFilter(bandwidth, dt) for _ in range(n_filters))
+        self._decimation = decimation
+        self._settle = int(math.ceil(10.0 / (bandwidth * dt)))  # ten filter time constants
+        self._rls = RecursiveLeastSquares(prior_std, noise_std)
+        self._k = 0
+
+    @property
+    def ratios(self) -> list[float]:
+        """The estimate x = theta / theta_0 [-]."""
+        return self._rls.ratios
+
+    @property
+    def covariance(self) -> list[list[float]]:
+        """P [-]."""
+        return self._rls.covariance
+
+    @property
+    def last_error(self) -> float:
+        """The last prediction error (NaN before the first update)."""
+        return self._rls.last_error
+
+    @property
+    def updates(self) -> int:
+        """The number of least-squares updates made."""
+        return self._rls.updates
+
+    def reset(self) -> None:
+        """Back to the prior, filters empty."""
+        self._rls.reset()
+        self.restart()
+
+    def restart(self) -> None:
+        """Empty the filters after a gap in the data; the estimate and P stay.
+
+        The filters would otherwise see the gap's jump in the signals as motion.
+        """
+        for f in self._filters:
+            f.reset()
+        self._k = 0
+
+    def _feed(self, *inputs: float) -> bool:
+        """Advance every filter; True when an update is due."""
+        for f, u in zip(self._filters, inputs, strict=True):
+            f.update(u)
+        self._k += 1
+        return not (self._k < self._settle or self._k % self._decimation)
+
+
+class ArmIdentifier(_FilteredRegression):
+    """Recursive least squares of (J, mgl, T_C, b) from the pressure torque.
+
+    Attributes (properties):
         ratios: the estimate x = theta / theta_0 (module docstring) [-].
         covariance: P, row by row [-].
         last_error: the last prediction error e [N m] (NaN before the first update).
@@ -108,76 +264,138 @@ class ArmIdentifier:
             prior_std: prior standard deviation of each ratio, (J, mgl, T_C, b) [-].
             torque_noise_std: sigma of the filtered torque's error [N m].
         """
+        super().__init__(4, bandwidth, dt, decimation, prior_std, torque_noise_std,
+                         N_PARAMETERS)
         self._nominal = nominal
         self._hanging = hanging_angle
         self._eps = friction_velocity
-        self._theta = SecondOrderFilter(bandwidth, dt)
-        self._gravity = SecondOrderFilter(bandwidth, dt)
-        self._coulomb = SecondOrderFilter(bandwidth, dt)
-        self._torque = SecondOrderFilter(bandwidth, dt)
-        self._decimation = decimation
-        if len(prior_std) != N_PARAMETERS:
-            raise ValueError(f'prior_std needs {N_PARAMETERS} entries')
-        self._prior = tuple(prior_std)
-        self._sigma2 = torque_noise_std * torque_noise_std
-        self._settle = int(math.ceil(10.0 / (bandwidth * dt)))  # ten filter time constants
-        self.reset()
-
-    def reset(self) -> None:
-        """Back to the prior, filters empty."""
-        for f in (self._theta, self._gravity, self._coulomb, self._torque):
-            f.reset()
-        self.ratios = [1.0] * N_PARAMETERS
-        prior = self._prior
-        self.covariance = [[prior[i] * prior[i] if i == j else 0.0 for j in range(N_PARAMETERS)]
-                           for i in range(N_PARAMETERS)]
-        self.last_error = math.nan
-        self.updates = 0
-        self._k = 0
-
-    def restart(self) -> None:
-        """Empty the filters after a gap in the data; the estimate and P stay.
-
-        The filters would otherwise see the gap's jump in angle and torque as motion.
-        """
-        for f in (self._theta, self._gravity, self._coulomb, self._torque):
-            f.reset()
-        self._k = 0
 
     def regressor(self) -> tuple[float, ...]:
         """phi_n of the last tick: the filtered regressors times theta_0."""
         j0, g0, c0, b0 = self._nominal
-        theta = self._theta
-        return (theta.acceleration * j0, self._gravity.x * g0, self._coulomb.x * c0,
-                theta.velocity * b0)
+        theta, gravity, coulomb, _ = self._filters
+        return (theta.acceleration * j0, gravity.x * g0, coulomb.x * c0, theta.velocity * b0)
 
     def update(self, theta: float, omega: float, torque: float) -> None:
         """Take one period's angle [rad], velocity estimate [rad/s] and piston torque [N m]."""
-        self._theta.update(theta)
-        self._gravity.update(math.sin(theta - self._hanging))
-        self._coulomb.update(math.tanh(omega / self._eps))
-        self._torque.update(torque)
-        self._k += 1
-        if self._k < self._settle or self._k % self._decimation:
-            return
-        phi = self.regressor()
-        y = self._torque.x
-        x = self.ratios
-        p = self.covariance
-        n = N_PARAMETERS
-        error = y - sum(phi[i] * x[i] for i in range(n))
-        p_phi = [sum(p[i][j] * phi[j] for j in range(n)) for i in range(n)]
-        denominator = self._sigma2 + sum(phi[i] * p_phi[i] for i in range(n))
-        if not (math.isfinite(error) and math.isfinite(denominator)):
-            return
-        gain = [v / denominator for v in p_phi]
-        self.ratios = [x[i] + gain[i] * error for i in range(n)]
-        self.covariance = [[p[i][j] - gain[i] * p_phi[j] for j in range(n)] for i in range(n)]
-        self.last_error = error
-        self.updates += 1
+        if self._feed(theta, math.sin(theta - self._hanging), math.tanh(omega / self._eps),
+                      torque):
+            self._rls.update(self.regressor(), self._filters[3].x)
 
     def estimates(self) -> tuple[float, float, float, float]:
         """Theta = x theta_0: (J, mgl, T_C, b) [kg m^2, N m, N m, N m s/rad]."""
         x = self.ratios
         j0, g0, c0, b0 = self._nominal
         return (x[0] * j0, x[1] * g0, x[2] * c0, x[3] * b0)
+
+
+class SpoolModel:
+    """The servo valve's spool, s'' = w_v^2 (u - s) - 2 zeta w_v s', its command held.
+
+    The model is linear and its input is held over each period, so one period is the exact
+    map x_(k+1) = Phi x_k + Gamma u_k of the state x = (s, s'). Phi's columns and Gamma are
+    the responses over one period to a unit initial position, a unit initial velocity and a
+    unit held command, integrated once at construction by RK4 in ``SUBSTEPS`` steps
+    (w_v h = 6e-4 at 100 Hz and 1 ms). The position at each tick then follows the
+    zero-order-held command as the valve's does.
+    """
+
+    SUBSTEPS = 1000
+
+    def __init__(self, bandwidth_hz: float, damping: float, dt: float) -> None:
+        """Build the model.
+
+        Args:
+            bandwidth_hz: w_v / (2 pi) [Hz].
+            damping: zeta [-].
+            dt: control period [s].
+        """
+        w = 2.0 * math.pi * bandwidth_hz
+
+        def rhs(x: tuple[float, float], u: float) -> tuple[float, float]:
+            return (x[1], w * w * (u - x[0]) - 2.0 * damping * w * x[1])
+
+        def period(x: tuple[float, float], u: float) -> tuple[float, float]:
+            h = dt / self.SUBSTEPS
+            for _ in range(self.SUBSTEPS):
+                k1 = rhs(x, u)
+                k2 = rhs((x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]), u)
+                k3 = rhs((x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]), u)
+                k4 = rhs((x[0] + h * k3[0], x[1] + h * k3[1]), u)
+                x = (x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                     x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]))
+            return x
+
+        self._from_position = period((1.0, 0.0), 0.0)
+        self._from_velocity = period((0.0, 1.0), 0.0)
+        self._from_command = period((0.0, 0.0), 1.0)
+        self.reset()
+
+    def reset(self) -> None:
+        """At rest at 0 V."""
+        self.position = 0.0
+        self.velocity = 0.0
+
+    def update(self, command: float) -> float:
+        """Hold ``command`` [V] for one period; return the spool position s [V]."""
+        s, v = self.position, self.velocity
+        a, b, c = self._from_position, self._from_velocity, self._from_command
+        self.position = a[0] * s + b[0] * v + c[0] * command
+        self.velocity = a[1] * s + b[1] * v + c[1] * command
+        return self.position
+
+
+class HydraulicIdentifier(_FilteredRegression):
+    """Recursive least squares of the valve gain k, 1/beta and the offset ratio g.
+
+    Regression (module docstring, (3.50)-(3.51))::
+
+        s H[G(theta_w)] = k H[u_f0] - (1/beta) s H[f_p] - g s H[G(theta_w + o) - G(theta_w)]
+
+    Attributes (properties):
+        ratios: x = (k, (1/beta) / (1/beta_0), g) [-].
+        covariance, last_error [m^2/s], updates: as ``ArmIdentifier``.
+    """
+
+    def __init__(self, valve: ValveModel, inv_bulk_modulus: float, contact_stiffness: float,
+                 bandwidth: float, dt: float, decimation: int, prior_std: tuple[float, ...],
+                 flow_noise_std: float) -> None:
+        """Build the identifier.
+
+        Args:
+            valve: the chamber geometry (areas, dead volumes, r) of the model.
+            inv_bulk_modulus: 1/beta_0 [1/Pa].
+            contact_stiffness: k_s of the spline and shaft [N m/rad].
+            bandwidth: w_f of H [rad/s].
+            dt: control period [s].
+            decimation: one least-squares update every this many periods.
+            prior_std: prior standard deviation of (k, (1/beta)/(1/beta_0), g) [-].
+            flow_noise_std: sigma of the filtered flow function's error [m^2/s].
+        """
+        super().__init__(4, bandwidth, dt, decimation, prior_std, flow_noise_std,
+                         N_HYDRAULIC)
+        self._valve = valve
+        self._inv_beta = inv_bulk_modulus
+        self._compliance = valve.transmission_ratio / contact_stiffness
+
+    def potential(self, angle: float) -> float:
+        """G(phi) = A_A ln L_A(phi) - A_B ln L_B(phi), whose rate is (A_A/L_A + A_B/L_B) y_dot."""
+        length_a, length_b = self._valve.chamber_lengths(angle)
+        return self._valve.area_a * math.log(length_a) - self._valve.area_b * math.log(length_b)
+
+    def regressor(self) -> tuple[float, ...]:
+        """phi_n of the last tick: (H[u_f0], -s H[f_p] / beta_0, -s H[dG_o]) [m^2/s]."""
+        _, flow, force, offset = self._filters
+        return (flow.x, -force.velocity * self._inv_beta, -offset.velocity)
+
+    def update(self, theta: float, offset: float, flow: float, force: float) -> None:
+        """Take one period's shaft angle [rad], piston offset o [rad], u_f0 [m^2/s], f_p [N]."""
+        wound = theta + self._compliance * force
+        g = self.potential(wound)
+        if self._feed(g, flow, force, self.potential(wound + offset) - g):
+            self._rls.update(self.regressor(), self._filters[0].velocity)
+
+    def estimates(self) -> tuple[float, float, float]:
+        """(k [-], 1/beta [1/Pa], g [-])."""
+        x = self.ratios
+        return (x[0], x[1] * self._inv_beta, x[2])

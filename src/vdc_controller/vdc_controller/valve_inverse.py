@@ -63,6 +63,8 @@ class ValveModel:
         transmission_ratio: r [m/rad].
         min_gain: g_min, below which the inverse is damped (``invert``) [m^2/(s V)].
         voltage_limit: valve input range [V].
+        spool_bandwidth: natural frequency of the spool's second-order response [Hz].
+        spool_damping: its damping ratio [-].
     """
 
     c_p1: float = 3.564e-8
@@ -78,10 +80,13 @@ class ValveModel:
     transmission_ratio: float = 0.010535
     min_gain: float = 1.0e-3
     voltage_limit: float = 10.0
+    spool_bandwidth: float = 100.0
+    spool_damping: float = 0.7
     #: Valid range of each field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         **dict.fromkeys(('c_p1', 'c_n1', 'c_p2', 'c_n2', 'area_a', 'area_b', 'dead_volume_a',
-                         'dead_volume_b', 'transmission_ratio', 'min_gain', 'voltage_limit'),
+                         'dead_volume_b', 'transmission_ratio', 'min_gain', 'voltage_limit',
+                         'spool_bandwidth', 'spool_damping'),
                         POSITIVE),
         'tank_pressure': NON_NEGATIVE, 'laminar_pressure': NON_NEGATIVE}
 

@@ -90,7 +90,7 @@ from vdc_controller.backlash import (
     MotionBacklashInverse,
 )
 from vdc_controller.errors import ControllerError
-from vdc_controller.identification import ArmIdentifier
+from vdc_controller.identification import ArmIdentifier, HydraulicIdentifier, SpoolModel
 from vdc_controller.law import TermSpec
 from vdc_controller.projection import clip, projected_step
 from vdc_controller.signal import GmaFilter, HarrisonStotenDerivative
@@ -247,6 +247,8 @@ class VdcModel:
         viscous: b [N m s/rad].
         friction_velocity: w_eps of the friction regressor [rad/s].
         inv_bulk_modulus: 1/beta [1/Pa].
+        contact_stiffness: k_s of the spline and shaft, the piston's wind-up under torque,
+            for the hydraulic identifier's piston angle [N m/rad].
         valve: valve and chamber model (theta_v, areas, dead volumes, r).
     """
 
@@ -257,11 +259,13 @@ class VdcModel:
     viscous: float = 100.0
     friction_velocity: float = 2.0e-3
     inv_bulk_modulus: float = 1.0 / 1.2e9
+    contact_stiffness: float = 5.0e5
     valve: ValveModel = field(default_factory=ValveModel)
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         'inertia': POSITIVE, 'friction_velocity': POSITIVE, 'inv_bulk_modulus': POSITIVE,
-        'gravity_moment': NON_NEGATIVE, 'coulomb': NON_NEGATIVE, 'viscous': NON_NEGATIVE}
+        'contact_stiffness': POSITIVE, 'gravity_moment': NON_NEGATIVE, 'coulomb': NON_NEGATIVE,
+        'viscous': NON_NEGATIVE}
 
     def validate(self) -> VdcModel:
         """Raise ControllerError for a non-physical value."""
@@ -294,6 +298,12 @@ class VdcAdaptation:
         prior_std: prior standard deviation of each ratio estimate / nominal, for
             (J, mgl, T_C, b) [-].
         torque_noise_std: error of the filtered pressure torque the estimator expects [N m].
+        hydraulics: with ``least_squares``, also identify the valve gain k (all four flow
+            coefficients k theta_v0) and 1/beta (``identification.HydraulicIdentifier``);
+            they then replace those estimates' P functions.
+        hydraulic_prior_std: prior standard deviation of (k, (1/beta) / (1/beta_0), g), g
+            the ratio of the true gap to the motion inverse's [-].
+        flow_noise_std: error of the filtered flow function the estimator expects [m^2/s].
     """
 
     enabled: bool = False
@@ -305,11 +315,14 @@ class VdcAdaptation:
     decimation: int = 10
     prior_std: tuple[float, ...] = (0.1, 0.5, 0.5, 0.5)
     torque_noise_std: float = 60.0
+    hydraulics: bool = True
+    hydraulic_prior_std: tuple[float, ...] = (0.3, 0.3, 0.5)
+    flow_noise_std: float = 1.0e-4
     #: Valid range of each numeric field (``validate`` and the node's descriptors).
     RANGES: ClassVar[dict[str, Range]] = {
         'lower_ratio': Range(0.0, 1.0), 'upper_ratio': Range(1.0),
         'filter_bandwidth': POSITIVE, 'decimation': Range(1.0, 1000.0),
-        'torque_noise_std': POSITIVE}
+        'torque_noise_std': POSITIVE, 'flow_noise_std': POSITIVE}
 
     def validate(self) -> VdcAdaptation:
         """Raise ControllerError for a bad gain or bounds that exclude the nominal."""
@@ -320,6 +333,11 @@ class VdcAdaptation:
                                                 for p in self.prior_std):
             raise ControllerError(f'adaptation.prior_std = {self.prior_std!r}: needs 4 '
                                   'entries, each finite and > 0')
+        if len(self.hydraulic_prior_std) != 3 or not all(
+                math.isfinite(p) and p > 0.0 for p in self.hydraulic_prior_std):
+            raise ControllerError(
+                f'adaptation.hydraulic_prior_std = {self.hydraulic_prior_std!r}: needs 3 '
+                'entries, each finite and > 0')
         require_integer('adaptation.decimation', self.decimation)
         if len(self.rho) != len(ESTIMATE_NAMES):
             raise ControllerError(f'adaptation.rho needs {len(ESTIMATE_NAMES)} entries')
@@ -390,7 +408,8 @@ _THETA_B_MEANING = ('m c_r', 'm', 'm c_l')
 #: The estimate terms: ``estimate_<name>`` in ``Estimates`` order.
 _ESTIMATE_TERMS = tuple(
     TermSpec(f'estimate_{name}', ESTIMATE_UNITS[name],
-             f'VDC estimate of {name} (Estimates), adapted by the P function (2.24)')
+             f'VDC estimate of {name} (Estimates): the P function (2.24) or the least '
+             'squares of identification.py')
     for name in ESTIMATE_NAMES)
 
 
@@ -407,7 +426,10 @@ def vdc_term_specs(placement: BsiPlacement) -> tuple[TermSpec, ...]:
     lost = TermSpec('backlash_lost_motion', 'deg',
                     'lost motion d L of the last reversal, > 0 while the gap is '
                     'underestimated (MotionBacklashInverse); NaN otherwise')
-    return (*_TERMS_HEAD, *theta_b, offset, lost, *_ESTIMATE_TERMS)
+    gap_ratio = TermSpec('hydraulic_gap_ratio', '-',
+                         'g of the hydraulic identifier: the piston offset the pressures show '
+                         "over the motion inverse's (identification.py); NaN when off")
+    return (*_TERMS_HEAD, *theta_b, offset, lost, gap_ratio, *_ESTIMATE_TERMS)
 
 
 @dataclass(frozen=True)
@@ -431,6 +453,7 @@ class VdcOutput:
         lost_motion: motion placement: the last reversal's lost motion [deg] (NaN otherwise
             and before the first).
         estimates: the VDC parameter estimates.
+        gap_ratio: the hydraulic identifier's g [-] (NaN without it).
     """
 
     u: float
@@ -450,6 +473,7 @@ class VdcOutput:
     backlash_offset: float
     lost_motion: float
     estimates: Estimates
+    gap_ratio: float = math.nan
 
     def terms(self) -> dict[str, float]:
         """``{name: value}`` in ``vdc_term_specs`` order."""
@@ -462,7 +486,7 @@ class VdcOutput:
                'valve_inverse_feasible': 1.0 if self.feasible else 0.0,
                'theta_b_1': theta_b[0], 'theta_b_2': theta_b[1], 'theta_b_3': theta_b[2],
                'backlash_offset': self.backlash_offset,
-               'backlash_lost_motion': self.lost_motion}
+               'backlash_lost_motion': self.lost_motion, 'hydraulic_gap_ratio': self.gap_ratio}
         for name, value in zip(ESTIMATE_NAMES, self.estimates, strict=True):
             out[f'estimate_{name}'] = value
         return out
@@ -503,6 +527,11 @@ class VdcController:
         self._nominal = config.model.estimates()
         self.estimates = self._nominal
         self._identifier = self._make_identifier(config)
+        self._hydraulic = self._make_hydraulic_identifier(config)
+        v = config.model.valve
+        self._spool = (SpoolModel(v.spool_bandwidth, v.spool_damping, period)
+                       if self._hydraulic is not None else None)
+        self._last_command = 0.0
         self.reset()
 
     def _make_identifier(self, config: VdcConfig) -> ArmIdentifier | None:
@@ -513,6 +542,21 @@ class VdcController:
         return ArmIdentifier((m.inertia, m.gravity_moment, m.coulomb, m.viscous),
                              m.hanging_angle, m.friction_velocity, ad.filter_bandwidth,
                              self._period, ad.decimation, ad.prior_std, ad.torque_noise_std)
+
+    def _make_hydraulic_identifier(self, config: VdcConfig) -> HydraulicIdentifier | None:
+        ad = config.adaptation
+        if self._identifier is None or not ad.hydraulics:
+            return None
+        v = config.model.valve
+        return HydraulicIdentifier(v, config.model.inv_bulk_modulus,
+                                   config.model.contact_stiffness, ad.filter_bandwidth,
+                                   self._period, ad.decimation, ad.hydraulic_prior_std,
+                                   ad.flow_noise_std)
+
+    @property
+    def hydraulic_identifier(self) -> HydraulicIdentifier | None:
+        """The valve-gain and 1/beta identifier of ``vdc_adaptive`` (None when off)."""
+        return self._hydraulic
 
     @property
     def identifier(self) -> ArmIdentifier | None:
@@ -545,6 +589,11 @@ class VdcController:
             self._motion_bsi.reset()
         if self._identifier is not None:
             self._identifier.reset()
+        if self._hydraulic is not None:
+            self._hydraulic.reset()
+        if self._spool is not None:
+            self._spool.reset()
+        self._last_command = 0.0
         self.estimates = self._nominal
 
     def _theta_b(self) -> tuple[float, float, float] | None:
@@ -553,6 +602,9 @@ class VdcController:
         if self._motion_bsi is not None:
             return self._motion_bsi.theta_b
         return None
+
+    def _gap_ratio(self) -> float:
+        return self._hydraulic.estimates()[2] if self._hydraulic is not None else math.nan
 
     def held(self) -> VdcOutput:
         """The fail-safe output of a period without a law update: 0 V, terms NaN."""
@@ -564,6 +616,7 @@ class VdcController:
             theta_b=self._theta_b(),
             backlash_offset=motion.offset if motion is not None else 0.0,
             lost_motion=motion.last_lost_motion if motion is not None else nan,
+            gap_ratio=self._gap_ratio(),
             estimates=self.estimates)
 
     def resume(self) -> None:
@@ -582,6 +635,11 @@ class VdcController:
             self._motion_bsi.resume()
         if self._identifier is not None:
             self._identifier.restart()
+        if self._hydraulic is not None:
+            self._hydraulic.restart()
+        if self._spool is not None:
+            self._spool.reset()
+        self._last_command = 0.0
 
     def retune(self, config: VdcConfig) -> None:
         """Use a new configuration from the next period, keeping the learnt state.
@@ -595,10 +653,11 @@ class VdcController:
         """
         config = config.validate()
         old = self.config
-        if (config.bsi_placement, config.adaptation.enabled, config.adaptation.method) != (
-                old.bsi_placement, old.adaptation.enabled, old.adaptation.method):
-            raise ControllerError('bsi_placement, adaptation.method and the law cannot change '
-                                  'at run time')
+        ad, old_ad = config.adaptation, old.adaptation
+        if (config.bsi_placement, ad.enabled, ad.method, ad.hydraulics) != (
+                old.bsi_placement, old_ad.enabled, old_ad.method, old_ad.hydraulics):
+            raise ControllerError('bsi_placement, adaptation.method, adaptation.hydraulics and '
+                                  'the law cannot change at run time')
         self.config = config
         for gma in self._gma:
             gma.sigma = config.gains.gma_sigma
@@ -635,6 +694,28 @@ class VdcController:
             return self.config.model.valve
         return replace(self.config.model.valve, area_a=e.area_a, area_b=e.area_b,
                        c_p1=e.c_p1, c_n1=e.c_n1, c_p2=e.c_p2, c_n2=e.c_n2)
+
+    def _identify_hydraulics(self, est: Estimates, theta: float, offset: float, p_a: float,
+                             p_b: float, p_s: float) -> Estimates:
+        """Feed the hydraulic identifier the raw pressures; ``est`` with k theta_v0, 1/beta.
+
+        The raw samples, not the GMA-filtered ones the law uses: the filter's lag would
+        sit between the pressures and the spool model's flow.
+        """
+        assert self._hydraulic is not None and self._spool is not None
+        valve = self.config.model.valve
+        spool = self._spool.update(self._last_command)
+        flow = valve_inverse.flow_function(spool, p_a, p_b, p_s, valve.chamber_lengths(theta),
+                                           valve)
+        self._hydraulic.update(theta, offset, flow, valve.area_a * p_a - valve.area_b * p_b)
+        gain, inv_beta, _ = self._hydraulic.estimates()
+        ad = self.config.adaptation
+        lo, hi = ad.lower_ratio, ad.upper_ratio
+        gain = clip(gain, lo, hi)
+        n = self._nominal
+        return est._replace(
+            inv_bulk_modulus=clip(inv_beta, lo * n.inv_bulk_modulus, hi * n.inv_bulk_modulus),
+            c_p1=gain * n.c_p1, c_n1=gain * n.c_n1, c_p2=gain * n.c_p2, c_n2=gain * n.c_n2)
 
     def update(self, reference: Reference, sample: Sample) -> VdcOutput:
         """Compute the valve command for this period (laws in the module docstring).
@@ -721,11 +802,17 @@ class VdcController:
                                ad.upper_ratio * nominal, dt)
                 for e, s_i, rho, nominal in zip(est[first:], drive[first:], ad.rho[first:],
                                                 self._nominal[first:], strict=True)])
+            if self._hydraulic is not None:
+                est = self._identify_hydraulics(
+                    est, theta, motion.offset if motion is not None else 0.0, sample.p_a,
+                    sample.p_b, sample.p_s)
             self.estimates = est
+        self._last_command = u
         return VdcOutput(
             u=u, u_d=u_d, error=error, omega=omega, omega_r=omega_r, omega_r_dot=omega_r_dot,
             tau_r=tau_r, f_pr=f_pr, f_p=f_p, f_pr_dot=f_pr_dot, u_fd=u_fd, feasible=feasible,
             saturated=abs(v) >= g.u_max, theta_b=self._theta_b(),
             backlash_offset=motion.offset if motion is not None else 0.0,
             lost_motion=motion.last_lost_motion if motion is not None else math.nan,
+            gap_ratio=self._gap_ratio(),
             estimates=est)

@@ -168,5 +168,8 @@ def test_adaptive_estimates_stay_within_bounds_in_closed_loop(runs):
         series = np.array([terms[f'estimate_{name}'] for terms in recording.terms])
         assert np.all(np.isfinite(series)), name
         assert np.all((series >= lower * nominal) & (series <= upper * nominal)), name
-        adapted = name in ('inertia', 'gravity_moment', 'coulomb', 'viscous')
+        # The areas are geometry; everything else is identified (identification.py).
+        adapted = name not in ('area_a', 'area_b')
         assert (np.ptp(series) > 0.0) == adapted, name
+    gap_ratio = np.array([terms['hydraulic_gap_ratio'] for terms in recording.terms])
+    assert np.all(np.isfinite(gap_ratio)) and np.ptp(gap_ratio) > 0.0

@@ -12,6 +12,7 @@ import pytest
 from hydraulic_plant_sim.params import ARCMIN
 from vdc_experiments import closed_loop, config
 from vdc_experiments.offline import ProfileSpec, make_profile, make_run
+from vdc_experiments.robustness import PLANTS
 from vdc_experiments.robustness import truth as truth_of
 
 MULTISINE = ProfileSpec('multisine')
@@ -77,13 +78,70 @@ def test_friction_estimates_close_half_their_error():
     assert closed_half(start[1], est.viscous, params.viscous_friction), est.viscous
 
 
-def test_valve_coefficient_estimates_close_half_their_error_when_switched_on():
-    # Off by default (docs/derivations.md); switched on, c_p1 and c_n1 (the A side) move
+def test_valve_coefficient_p_functions_close_half_their_error_when_switched_on():
+    # Chapter 3's P functions (3.70) for theta_v, in place of the hydraulic identifier:
+    # off by default (docs/derivations.md); switched on, c_p1 and c_n1 (the A side) move
     # to a valve 30 % weaker than the model. The B side's barely move on this reference.
     nominal = config.controller_parameters()['valve.c_p1']
     weak = {name: 0.7 * nominal for name in ('c_p1', 'c_n1', 'c_p2', 'c_n2')}
     rho = [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 1e-17, 1e-17, 1e-17, 1e-17]
-    _, law, _ = simulate('vdc_adaptive', 60.0, {'adaptation.rho': rho}, weak)
+    _, law, _ = simulate('vdc_adaptive', 60.0,
+                         {'adaptation.rho': rho, 'adaptation.hydraulics': False}, weak)
     est = law.estimates
     assert closed_half(nominal, est.c_p1, 0.7 * nominal), est.c_p1
     assert closed_half(nominal, est.c_n1, 0.7 * nominal), est.c_n1
+
+
+EDGES = ('c_p1', 'c_n1', 'c_p2', 'c_n2')
+
+
+def test_the_valve_gain_estimate_closes_half_its_error_in_5_s():
+    # The rig's valve passes 30 % more flow than the model's coefficients (Table B.2) say;
+    # the plant's nominal coefficients are the model's.
+    nominal = config.controller_parameters()['valve.c_p1']
+    _, law, _ = simulate('vdc_adaptive', 5.0, plant=PLANTS['valve +30 %'])
+    gain = law.hydraulic_identifier.estimates()[0]
+    assert closed_half(1.0, gain, 1.3), gain
+    # The law uses it: every coefficient is k theta_v0.
+    est = law.estimates
+    for name in EDGES:
+        assert getattr(est, name) == pytest.approx(gain * nominal, rel=1e-12)
+
+
+def test_the_compressibility_estimate_closes_half_its_error_in_10_s():
+    # Oil with entrained air: beta 800 MPa against the model's 1200 (Table B.3). On the
+    # multi-sine, whose 1 Hz part excites f_p_dot (on the thesis sine the compressibility
+    # term is 7 % of the flow's and 1/beta moves slowly: 1.25x of the 1.5x in 60 s).
+    _, law, params = simulate('vdc_adaptive', 10.0, plant=PLANTS['beta 800 MPa'],
+                              profile=MULTISINE)
+    start = config.controller_parameters()['model.inv_bulk_modulus']
+    estimate = law.estimates.inv_bulk_modulus
+    assert closed_half(start, estimate, 1.0 / params.bulk_modulus), estimate * 8.0e8
+    assert law.hydraulic_identifier.estimates()[1] == estimate
+
+
+def test_the_gap_ratio_of_the_hydraulic_fit_sees_a_worn_spline_the_chirp_does_not_teach():
+    # On the chirp the reversals are too close for the lost-motion windows: the motion
+    # inverse's gap stays near its start, 0.167 deg, on a spline with 0.333. The hydraulic
+    # fit's g, the ratio of the true offset to the inverse's, must see that it is larger.
+    _, law, _ = simulate('vdc_adaptive', 20.0, plant=WORN, profile=ProfileSpec('chirp'))
+    c_r = law.motion_backlash_inverse.c[0]
+    g = law.hydraulic_identifier.estimates()[2]
+    assert c_r < 0.8 * GAP_DEG
+    assert closed_half(1.0, g, GAP_DEG / c_r), (g, GAP_DEG / c_r)
+
+
+def steady_error(log):
+    steady = log.t >= log.t[-1] - 20.0
+    return float(abs(log.theta_d[steady] - log.theta_true[steady]).max())
+
+
+@pytest.mark.parametrize('plant', ['valve +30 %', 'beta 800 MPa'])
+def test_adaptation_tracks_no_worse_than_the_same_law_without_it(plant):
+    # vdc_adaptive is vdc_bsi plus the adaptation; on the hydraulic cases the mechanical
+    # estimates alone tracked up to 48 % worse (docs/robustness.md), the issue allows 5 %.
+    chirp = ProfileSpec('chirp')
+    fixed, _, _ = simulate('vdc_bsi', 60.0, plant=PLANTS[plant], profile=chirp)
+    adaptive, _, _ = simulate('vdc_adaptive', 60.0, plant=PLANTS[plant], profile=chirp)
+    assert steady_error(adaptive) <= 1.05 * steady_error(fixed), (
+        steady_error(adaptive), steady_error(fixed))

@@ -76,6 +76,33 @@ REFERENCES: dict[str, ProfileSpec | None] = {
 }
 
 
+#: Held-out cases, fixed before the hydraulic identifier's noise level was chosen on the
+#: matrix above (docs/derivations.md): other values of the same errors, and combinations.
+HELD_OUT_PLANTS: dict[str, dict[str, Any]] = {
+    'gap x1.5': {'backlash_right': 15.0 * ARCMIN, 'backlash_left': -15.0 * ARCMIN},
+    'valve +15 %, beta 1000 MPa': {
+        **{name: 1.15 * getattr(NOMINAL, name) for name in _EDGES}, 'bulk_modulus': 1.0e9},
+    'load +15 %, friction x1.5': {
+        'load_mass': 1.15 * NOMINAL.load_mass,
+        'coulomb_torque': 1.5 * NOMINAL.coulomb_torque,
+        'static_torque': 1.5 * NOMINAL.static_torque,
+        'viscous_friction': 1.5 * NOMINAL.viscous_friction},
+    'valve -20 %, supply 70 bar, gap x0.7': {
+        **{name: 0.8 * getattr(NOMINAL, name) for name in _EDGES},
+        'supply_pressure': 70.0e5, 'backlash_right': 7.0 * ARCMIN,
+        'backlash_left': -7.0 * ARCMIN},
+}
+HELD_OUT_REFERENCES: dict[str, ProfileSpec | None] = {
+    '6 deg sin(2t)': ProfileSpec('sine', {'frequency': 2.0, 'amplitude': math.radians(6.0)}),
+    '3 deg chirp 0.2-1.5 Hz': ProfileSpec('chirp', {'amplitude': math.radians(3.0),
+                                                    'f0': 0.2, 'f1': 1.5}),
+    'thesis sine': None,
+}
+#: Every plant and reference a cell may name.
+ALL_PLANTS = {**PLANTS, **HELD_OUT_PLANTS}
+ALL_REFERENCES = {**REFERENCES, **HELD_OUT_REFERENCES}
+
+
 @dataclass(frozen=True)
 class LawCase:
     """A column of the matrix: a registered law and parameter overrides.
@@ -116,15 +143,15 @@ def _arguments(option: str, values: Mapping[str, Any]) -> list[str]:
 
 def cell_command(case: LawCase, plant: str, reference: str, duration: float) -> str:
     """The offline command that reruns one cell alone."""
-    params = config.plant_params().replace(**PLANTS[plant])
+    params = config.plant_params().replace(**ALL_PLANTS[plant])
     run = 'vdc_bsi_valve' if case.name == 'vdc_bsi_valve' else case.law
     parts = ['python -m vdc_experiments.offline', f'--only {run}', f'--duration {duration:g}',
              '--no-plots']
     controller = {**(case.overrides if run != 'vdc_bsi_valve' else {}),
                   **gap_overrides(case, params)}
     parts += _arguments('--set-controller', controller)
-    parts += _arguments('--set-plant', PLANTS[plant])
-    spec = REFERENCES[reference]
+    parts += _arguments('--set-plant', ALL_PLANTS[plant])
+    spec = ALL_REFERENCES[reference]
     if spec is not None:
         parts.append(f'--profile {spec.kind}')
         parts += _arguments('--set-profile', spec.overrides)
@@ -142,7 +169,7 @@ def truth(params: PlantParams) -> dict[str, float]:
     out = {'inertia': params.load_inertia + params.piston_inertia,
            'gravity_moment': params.gravity_torque_amplitude,
            'coulomb': params.coulomb_torque, 'viscous': params.viscous_friction,
-           'c_r': c_r, 'c_l': c_l}
+           'c_r': c_r, 'c_l': c_l, 'inv_bulk_modulus': 1.0 / params.bulk_modulus}
     out.update({name: float(getattr(params, name)) for name in _EDGES})
     return out
 
@@ -182,8 +209,8 @@ class Tracing:
 def run_cell(case: LawCase, plant_name: str, reference: str, duration: float
              ) -> dict[str, Any]:
     """One cell: summary, final estimates, the truth, and the estimate traces."""
-    params = config.plant_params().replace(**PLANTS[plant_name])
-    profile = make_profile(REFERENCES[reference])
+    params = config.plant_params().replace(**ALL_PLANTS[plant_name])
+    profile = make_profile(ALL_REFERENCES[reference])
     inner, plant = make_run(case.law, {**case.overrides, **gap_overrides(case, params)},
                             params, profile, 1e-3)
     law = Tracing(inner)
@@ -200,10 +227,15 @@ def run_cell(case: LawCase, plant_name: str, reference: str, duration: float
     return entry
 
 
+HELD_OUT_LAWS = tuple(case for case in LAWS if case.name in ('vdc_bsi', 'vdc_adaptive'))
+
+
 def cells(duration: float) -> list[tuple[LawCase, str, str, float]]:
-    """Every (law, plant, reference) of the matrix."""
+    """Every (law, plant, reference) of the matrix, then the held-out cells."""
     return [(case, plant, ref, duration) for ref in REFERENCES for plant in PLANTS
-            for case in LAWS if case.references is None or ref in case.references]
+            for case in LAWS if case.references is None or ref in case.references] + [
+        (case, plant, ref, duration) for ref in HELD_OUT_REFERENCES
+        for plant in HELD_OUT_PLANTS for case in HELD_OUT_LAWS]
 
 
 def _run(job: tuple[LawCase, str, str, float]) -> dict[str, Any]:
@@ -306,12 +338,13 @@ def identification_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str
     return '\n'.join(lines), ok_all
 
 
-def no_worse_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool, int]:
+def no_worse_checks(summary: Mapping[str, Mapping[str, Any]], plants: Mapping[str, Any] = PLANTS,
+                    references: Mapping[str, Any] = REFERENCES) -> tuple[str, bool, int]:
     """vdc_adaptive against vdc_bsi (the same law without adaptation) on every cell."""
     worse = []
     count = 0
-    for reference in REFERENCES:
-        for plant in PLANTS:
+    for reference in references:
+        for plant in plants:
             a = summary[key('vdc_adaptive', plant, reference)]['steady_max_abs_error_true_deg']
             b = summary[key('vdc_bsi', plant, reference)]['steady_max_abs_error_true_deg']
             count += 1
@@ -320,6 +353,42 @@ def no_worse_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool
                              f'({100.0 * (a / b - 1.0):+.0f} %)')
     text = ('none' if not worse else '; '.join(worse))
     return text, not worse, count
+
+
+def hydraulic_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]:
+    """The valve gain k and 1/beta of vdc_adaptive against the truth, within 10 %."""
+    lines = ['| plant | reference | k / truth | 1/beta / truth | ok |', '|---|---|---|---|---|']
+    ok_all = True
+    for plant in ('nominal', 'valve +30 %', 'valve -30 %', 'beta 800 MPa'):
+        for reference in REFERENCES:
+            e = summary[key('vdc_adaptive', plant, reference)]
+            est, tr = e['estimates'], e['truth']
+            gain = est['c_p1'] / tr['c_p1']
+            inv_beta = est['inv_bulk_modulus'] / tr['inv_bulk_modulus']
+            # k must be found wherever the valve moves; 1/beta where f_p_dot is excited
+            # (not the step's hold); the check is on k, 1/beta is reported.
+            ok = abs(gain - 1.0) <= 0.1
+            ok_all = ok_all and ok
+            lines.append(f'| {plant} | {reference} | {gain:.3f} | {inv_beta:.3f} | '
+                         f'{"yes" if ok else "NO"} |')
+    return '\n'.join(lines), ok_all
+
+
+def held_out_table(summary: Mapping[str, Mapping[str, Any]]) -> str:
+    """vdc_bsi and vdc_adaptive on the held-out plants and references."""
+    lines = ['| plant | reference | vdc_bsi | vdc_adaptive | k / truth | 1/beta / truth |',
+             '|---|---|---|---|---|---|']
+    for reference in HELD_OUT_REFERENCES:
+        for plant in HELD_OUT_PLANTS:
+            a = summary[key('vdc_adaptive', plant, reference)]
+            b = summary[key('vdc_bsi', plant, reference)]
+            est, tr = a['estimates'], a['truth']
+            lines.append(
+                f'| {plant} | {reference} | {_fmt(b["steady_max_abs_error_true_deg"])} | '
+                f'{_fmt(a["steady_max_abs_error_true_deg"])} | '
+                f'{est["c_p1"] / tr["c_p1"]:.3f} | '
+                f'{est["inv_bulk_modulus"] / tr["inv_bulk_modulus"]:.3f} |')
+    return '\n'.join(lines)
 
 
 def chatter_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]:
@@ -341,7 +410,8 @@ def chatter_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]
 def report(summary: Mapping[str, Mapping[str, Any]], duration: float, wall: float,
            workers: int) -> str:
     """results.md: the error tables per reference and the acceptance checks."""
-    out = [f'{len(summary)} runs of {duration:g} s in {wall:.0f} s wall ({workers} workers). '
+    out = [f'{len(summary)} runs of {duration:g} s in {wall:.0f} s wall ({workers} workers), '
+           'the held-out cells included. '
            'Steady max |theta_d - theta| of the true angle over the last 20 s [deg]; '
            "summary.json also has the encoder's, the RMS, the mean command step, the "
            'saturation fraction and the final estimates against the truth.', '']
@@ -355,9 +425,18 @@ def report(summary: Mapping[str, Mapping[str, Any]], duration: float, wall: floa
     out += ['### Identification (vdc_adaptive): on the multi-sine J, mgl, T_C, b within 10 %; '
             f'on the thesis sine the combination mgl - J: {"met" if ok else "NOT met"}', '',
             "Final estimate against the plant's truth.", '', table, '']
+    table, ok = hydraulic_checks(summary)
+    out += ['### Hydraulic identification (vdc_adaptive): the valve gain k within 10 % on '
+            f'every reference: {"met" if ok else "NOT met"}', '',
+            'k is every estimated flow coefficient over the nominal; 1/beta is reported.', '',
+            table, '']
     text, ok, count = no_worse_checks(summary)
     out += [f'### Adaptation never worse than 5 % (vdc_adaptive against vdc_bsi, {count} '
             f'cells): {"met" if ok else "NOT met"}', '', f'Worse cells: {text}.', '']
+    text, ok, count = no_worse_checks(summary, HELD_OUT_PLANTS, HELD_OUT_REFERENCES)
+    out += [f'### Held out: the same rule on {count} cells no setting was chosen on: '
+            f'{"met" if ok else "NOT met"}', '', f'Worse cells: {text}.', '',
+            held_out_table(summary), '']
     text, ok = chatter_checks(summary)
     out += [f'### Chatter (nominal plant, thesis sine, the VDC laws at most 3x PID): '
             f'{"met" if ok else "NOT met"}', '', text + '.', '']
@@ -366,13 +445,13 @@ def report(summary: Mapping[str, Mapping[str, Any]], duration: float, wall: floa
 
 def convergence_figure(summary: Mapping[str, Mapping[str, Any]],
                        traces: Mapping[str, Mapping[str, list[float]]], path: Path) -> None:
-    """Estimates against time: the gap (vdc_bsi) and J, mgl, T_C, b (vdc_adaptive)."""
+    """Estimates against time: the gap (vdc_bsi); J, mgl, T_C, b, k, 1/beta (vdc_adaptive)."""
     import matplotlib
 
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 3, figsize=(15, 8))
+    fig, axes = plt.subplots(3, 3, figsize=(15, 12))
     dt = TRACE_EVERY * 1e-3
     ax = axes[0][0]
     for i, plant in enumerate(('nominal', 'gap x0.5', 'gap x2', 'load +30 %', 'friction x2')):
@@ -407,6 +486,20 @@ def convergence_figure(summary: Mapping[str, Mapping[str, Any]],
     ax.axhline(1.0, color='k', lw=0.5)
     ax.set_title('vdc_adaptive, thesis sine: (mgl - J) / truth')
     ax.legend(fontsize=7)
+    for ax, name, plants, title in (
+            (axes[2][0], 'c_p1', ('nominal', 'valve +30 %', 'valve -30 %'), 'k'),
+            (axes[2][1], 'inv_bulk_modulus', ('nominal', 'beta 800 MPa'), '1/beta')):
+        for i, plant in enumerate(plants):
+            for reference, style in (('thesis sine', '-'), ('chirp', '--')):
+                k = key('vdc_adaptive', plant, reference)
+                series = (np.array(traces[k].get(f'estimate_{name}', []))
+                          / summary[k]['truth'][name])
+                ax.plot(np.arange(len(series)) * dt, series, style, color=f'C{i}',
+                        label=f'{plant}, {reference}')
+        ax.axhline(1.0, color='k', lw=0.5)
+        ax.set_title(f'vdc_adaptive: {title} / truth, thesis sine (-) and chirp (--)')
+        ax.legend(fontsize=7)
+    axes[2][2].axis('off')
     for a in axes.ravel():
         a.set_xlabel('t [s]')
         a.grid(True, lw=0.3)
