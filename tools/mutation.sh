@@ -22,13 +22,14 @@ TESTS_identification="$C/test_identification.py $E/test_identification.py"
 TESTS_pid="$C/test_pid.py $C/test_supervisor.py $E/test_zn.py $E/test_closed_loop.py"
 
 ROOT=$PWD
+case $OUT in /*) OUT_DIR=$OUT ;; *) OUT_DIR=$ROOT/$OUT ;; esac  # OUT may be absolute
 run_module() {  # name slot
-  local name=$1 tree=$ROOT/$OUT/tree-$2
+  local name=$1 tree=$OUT_DIR/tree-$2
   rm -rf "$tree" && mkdir -p "$tree"
   cp -r src config conftest.py pyproject.toml "$tree"/
   local module=src/vdc_controller/vdc_controller/$name.py
-  cp "$module" "$ROOT/$OUT/$name.source.py"  # the lines the report quotes
-  local config=$ROOT/$OUT/$name.toml session=$ROOT/$OUT/$name.sqlite
+  cp "$module" "$OUT_DIR/$name.source.py"  # the lines the report quotes
+  local config=$OUT_DIR/$name.toml session=$OUT_DIR/$name.sqlite
   local tests=TESTS_$name
   sed -e "s|@MODULE@|$module|" -e "s|@PYTHONPATH@|$SRC|" -e "s|@PYTHON@|$ROOT/$PY|" \
     -e "s|@TESTS@|${!tests}|" tools/mutation/cosmic-ray.toml.in > "$config"

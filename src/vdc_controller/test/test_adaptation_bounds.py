@@ -7,6 +7,7 @@ sign-flipping, NaN and infinite values). After every update, the VDC estimates (
 
 import math
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -83,3 +84,19 @@ def test_nan_inputs_leave_the_estimates_where_they_were():
     assert all(math.isfinite(v) for v in ctrl.estimates)
     assert list(ctrl.estimates) == before[0]
     assert all(math.isfinite(v) for v in ctrl.backlash_inverse.theta_b)
+
+
+@pytest.mark.parametrize('ratio', [1e-3, 50.0])
+def test_the_hydraulic_estimates_the_law_uses_are_clipped_to_the_bounds(ratio):
+    # The identifier is unbounded least squares; the k theta_v0 and 1/beta the law uses are
+    # clipped to the adaptation box, at the end the identifier overshot.
+    ctrl = controller('vdc_adaptive', 'motion')
+    ctrl.hydraulic_identifier.ratios[:] = [ratio, ratio, 1.0]
+    ctrl.update(Reference(0.3, 0.1, 0.0), SensorSample(0.2, 5e6, 4e6, 1e7))
+    assert_in_bounds(ctrl)
+    ad = ctrl.config.adaptation
+    bound = ad.lower_ratio if ratio < 1.0 else ad.upper_ratio
+    nominal = ctrl.config.model.estimates()
+    for name in ('inv_bulk_modulus', 'c_p1', 'c_n1', 'c_p2', 'c_n2'):
+        assert getattr(ctrl.estimates, name) == pytest.approx(bound * getattr(nominal, name),
+                                                              rel=1e-12), name
