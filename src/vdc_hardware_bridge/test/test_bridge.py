@@ -397,16 +397,27 @@ def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
     from vdc_interfaces.msg import BridgeStatus
 
     probe = Probe(watch=('diagnostics',))
-    status: list = []
-    probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
+    status: list = []  # (received [s, monotonic], BridgeStatus)
+    probe.node.create_subscription(BridgeStatus, 'bridge_status',
+                                   lambda m: status.append((time.monotonic(), m)), 10)
     g = graph.start_bridge('vdc_bsi', 20.0, tmp_path / 'logs', None, mode='realtime',
                            ports=ports(49))
+
+    def loop_closed() -> bool:
+        # The bridge's status is current (10 Hz, so a stalled bridge shows as silence) and
+        # the controller's commands have kept the dead-man off for the last half second:
+        # a status seen before a stall must not count as a closed loop (once the loop was
+        # taken as closed from a status 1 s old, and the kill measured that second).
+        recent = status[-6:]
+        return (len(recent) == 6 and time.monotonic() - recent[-1][0] < 0.2
+                and recent[-1][0] - recent[0][0] < 0.7
+                and not any(m.deadman for _, m in recent))
+
     try:
         deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline and not (status and status[-1].commands_sent > 500
-                                                   and not status[-1].deadman):
-            time.sleep(0.05)
-        assert status and not status[-1].deadman, 'the loop did not close'
+        while time.monotonic() < deadline and not loop_closed():
+            time.sleep(0.02)
+        assert loop_closed(), 'the loop did not close'
         g.processes['controller'].send_signal(signal.SIGKILL)
         t_kill = time.monotonic()
         g.processes['controller'].wait(timeout=5.0)
@@ -414,10 +425,11 @@ def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
         assert hit is not None
         age = float(status_values(hit[1])['command age [s]'])
         time.sleep(0.3)
+        last = status[-1][1]
         print(f'controller SIGKILL: bridge 0 V at command age {age * 1e3:.1f} ms; target '
-              f'applies {status[-1].applied_voltage} V, its dead-man {status[-1].target_deadman}')
+              f'applies {last.applied_voltage} V, its dead-man {last.target_deadman}')
         assert age <= DEADMAN + 0.002 + SLACK
-        assert status[-1].applied_voltage == 0.0 and status[-1].sent_voltage == 0.0
+        assert last.applied_voltage == 0.0 and last.sent_voltage == 0.0
     finally:
         g.stop()
         probe.close()
