@@ -3,7 +3,9 @@
 1. End to end: a publisher process sends ControllerStatus messages (the largest message of
    the suite) over Fast DDS, reliable, paced at a target rate; the recorder node writes
    them; the bag is read back and every message must be there, in order. The rate is
-   doubled from 1000 msg/s until messages are lost: the last lossless rate is the figure.
+   doubled from 1000 msg/s until messages are lost, then bisected three times between the
+   last lossless rate and the first lossy one: the last lossless rate is the figure. Each
+   rate runs 3 s of messages (at least 3000, at most 100000).
 2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
    mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
 """
@@ -104,15 +106,25 @@ def main() -> int:
     rows = []
     best = 0.0
     with tempfile.TemporaryDirectory() as tmp:
-        rate = 1000.0
-        while rate <= 64000.0:
-            n = int(min(max(rate * 3.0, 3000), N))
+        def lossless(rate: float) -> bool:
+            n = int(min(max(rate * 3.0, 3000), 100000))
             achieved, got, ordered = end_to_end(Path(tmp), rate, n)
             rows.append((rate, achieved, got, n, ordered))
-            if got != n or not ordered:
+            return got == n and ordered
+
+        rate, good, bad = 1000.0, 0.0, None
+        while rate <= 64000.0:
+            if not lossless(rate):
+                bad = rate
                 break
-            best = achieved
+            good, best = rate, rows[-1][1]
             rate *= 2.0
+        for _ in range(3 if bad is not None else 0):
+            middle = 0.5 * (good + bad)
+            if lossless(middle):
+                good, best = middle, rows[-1][1]
+            else:
+                bad = middle
         rosbags_rate, mcap_rate = writers(Path(tmp))
     print('recorder end to end, ControllerStatus over Fast DDS (reliable), paced publisher:')
     for rate, achieved, got, n, ordered in rows:

@@ -6,6 +6,7 @@ trajectory_gen:
     lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
     duration: 0.0                   # [s] issue 3: the plant's duration, so no reference follows the last tick; 0 = unbounded
     check_horizon: 300.0            # [s] estimate: start-up limit scan of an unbounded run, 5 sine periods of (4.9) and the chirp's sweep
+    required_subscribers: ['reference=1']  # issue 12: lock-step, /clock is followed once reference has these matched (the controller); the graph and the launch file give the plant's list, vdc_bringup.graph.required_subscribers
     limits:
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max

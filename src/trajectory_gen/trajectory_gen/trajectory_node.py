@@ -47,6 +47,7 @@ from vdc_ros_common.params import (
     declare_common,
     declare_realtime,
     declare_tree,
+    parse_required,
     validate_changes,
 )
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
@@ -56,15 +57,19 @@ NODE_DEFAULTS: dict[str, Any] = {
     'lookahead': 1,
     'duration': 0.0,
     'check_horizon': 300.0,
+    'required_subscribers': ['reference=1'],
     **{f'limits.{f.name}': getattr(ReferenceLimits(), f.name)
        for f in dataclasses.fields(ReferenceLimits)},
 }
-READ_ONLY = ('lookahead', 'duration', 'check_horizon')
+READ_ONLY = ('lookahead', 'duration', 'check_horizon', 'required_subscribers')
 DESCRIPTIONS = {
     'profile': f'profile kind: {" | ".join(PROFILES)} [-]',
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
     'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
     'check_horizon': 'start-up scan of the profile against the limits if unbounded [s]',
+    'required_subscribers': "lock-step: topic=count pairs, the plant's list; /clock is "
+                            "followed once reference's count is matched with our publisher "
+                            '[-]',
     'limits.angle_min': 'lowest reference angle [rad]',
     'limits.angle_max': 'highest reference angle [rad]',
     'limits.velocity_max': 'largest |reference velocity| [rad/s]',
@@ -118,8 +123,17 @@ class TrajectoryNode(RangedParameters, Node):
         self.clock_tick: int | None = None  # lock-step: the newest /clock tick seen
         self.sent: dict[int, Reference] = {}  # lock-step: references of ticks not yet passed
         self.pub = self.create_publisher(Reference, topics.REFERENCE, topics.DATA_QOS)
+        self.reference_subscribers = parse_required(
+            list(values['required_subscribers'])).get(topics.REFERENCE, 0)
+        self.gate_timer = None
         if self.mode is Mode.LOCKSTEP:
-            self.create_subscription(Clock, '/clock', self.on_clock, topics.DATA_QOS)
+            # The plant starts tick 0 once it sees our /clock subscription (its
+            # required_subscribers count it), so that subscription waits until our publisher
+            # has matched every reference subscriber of the plant's list: the plant's graph
+            # count can run ahead of our own matching (reference 0..201 once went to no
+            # recorder, in a graph started beside another).
+            self.gate_timer = self.create_timer(
+                0.02, self.on_gate, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(self.period, self.on_timer)
         self.diagnostics = diagnostics.Diagnostics(self)
@@ -154,6 +168,15 @@ class TrajectoryNode(RangedParameters, Node):
         profile, limiter = self.build(values)
         limiter.clipped = self.limiter.clipped
         self.profile, self.limiter = profile, limiter
+
+    def on_gate(self) -> None:
+        """Lock-step: follow /clock once ``reference`` has its subscribers matched."""
+        if self.pub.get_subscription_count() < self.reference_subscribers:
+            return
+        if self.gate_timer is not None:
+            self.destroy_timer(self.gate_timer)
+            self.gate_timer = None
+        self.create_subscription(Clock, '/clock', self.on_clock, topics.DATA_QOS)
 
     def on_summary(self) -> None:
         """Once a second: clipped samples on /diagnostics (WARN while the count grows)."""

@@ -112,6 +112,22 @@ def ends_the_graph(action: ExecuteProcess, name: str) -> list[ExecuteProcess
     return [action, RegisterEventHandler(OnProcessExit(target_action=action, on_exit=on_exit))]
 
 
+def trajectory_nodes(context: LaunchContext, config: str
+                     ) -> list[Node | RegisterEventHandler]:
+    """The trajectory, following /clock once its reference has what ``record`` implies."""
+    mode = LaunchConfiguration('mode')
+    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
+    required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
+    common = os.path.join(config, 'common.yaml')
+    realtime = RealtimeFile(config)
+    return ends_the_graph(Node(
+        package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
+        parameters=[os.path.join(config, 'trajectory.yaml'), common, realtime,
+                    {'mode': mode, 'duration': LaunchConfiguration('duration'),
+                     'required_subscribers': required}, {'use_sim_time': lockstep}]),
+        'trajectory_gen')
+
+
 def rig_nodes(context: LaunchContext, config: str) -> list[Node | RegisterEventHandler]:
     """The plant or the bridge, waiting for the subscribers ``record`` implies."""
     mode = LaunchConfiguration('mode')
@@ -176,10 +192,7 @@ def generate_launch_description() -> LaunchDescription:
             package='vdc_controller', executable='vdc_controller', name='vdc_controller',
             parameters=[os.path.join(config, 'controller.yaml'), common, realtime,
                         {'law': law, 'mode': mode}, sim_time]), 'vdc_controller'),
-        *ends_the_graph(Node(
-            package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
-            parameters=[os.path.join(config, 'trajectory.yaml'), common, realtime,
-                        {'mode': mode, 'duration': duration}, sim_time]), 'trajectory_gen'),
+        OpaqueFunction(function=trajectory_nodes, kwargs={'config': config}),
         OpaqueFunction(function=rig_nodes, kwargs={'config': config}),
         *ends_the_graph(ExecuteProcess(
             cmd=[PathJoinSubstitution([FindPackagePrefix('vdc_hardware_bridge'), 'lib',

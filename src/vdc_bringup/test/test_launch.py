@@ -57,13 +57,18 @@ def test_launch_file_derives_required_subscribers_from_record():
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)
                 and n.module == 'vdc_bringup.graph' for a in n.names}
     assert {'launch_required_subscribers', 'exit_decision', 'clock_topic'} <= imported
+    # The rig (plant or bridge) and the trajectory each derive it ...
     derived = calls(tree, 'launch_required_subscribers')
-    assert len(derived) == 1
-    # ... from the record launch argument, read at launch time (OpaqueFunction).
-    arg = derived[0].args[0]
-    assert isinstance(arg, ast.Call) and arg.func.attr == 'perform'
-    assert arg.func.value.args[0].value == 'record'
-    assert calls(tree, 'OpaqueFunction')
+    assert len(derived) == 2
+    for call in derived:
+        # ... from the record launch argument, read at launch time (OpaqueFunction).
+        arg = call.args[0]
+        assert isinstance(arg, ast.Call) and arg.func.attr == 'perform'
+        assert arg.func.value.args[0].value == 'record'
+    assert {ast.unparse(c.keywords[0].value) for c in calls(tree, 'OpaqueFunction')} >= {
+        'trajectory_nodes', 'rig_nodes'}
+    for name in ('trajectory_nodes', 'rig_nodes'):
+        assert "'required_subscribers'" in ast.unparse(function(tree, name))
     assert "'encoder=2'" not in source and "'/clock=5'" not in source  # nothing hard-coded
 
 

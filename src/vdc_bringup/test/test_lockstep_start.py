@@ -219,6 +219,47 @@ def test_the_config_files_wait_for_the_graph_the_launcher_starts_without_a_recor
     bridge = config.load_node_parameters(config.CONFIG_DIR / 'bridge.yaml', 'hardware_bridge')
     assert plant['sim.required_subscribers'] == graph.required_subscribers(False)
     assert bridge['required_subscribers'] == graph.required_subscribers(False)
+    trajectory = config.load_node_parameters(config.CONFIG_DIR / 'trajectory.yaml',
+                                             'trajectory_gen')
+    reference = [e for e in graph.required_subscribers(False) if e.startswith('reference=')]
+    assert trajectory['required_subscribers'] == reference
+
+
+def test_the_trajectory_follows_the_clock_only_once_its_reference_has_its_subscribers(
+        tmp_path):
+    # The plant starts tick 0 once it sees the trajectory's /clock subscription. That
+    # subscription must wait for the trajectory's own publisher to match every reference
+    # subscriber the plant waits for: the plant's count of the graph can run ahead of the
+    # trajectory's matching (a recorder started beside another graph once missed
+    # references 0..201). Here two are required and one listener is up: no /clock
+    # subscription but the sim-time clock's own; a second listener opens the gate.
+    g = graph.Graph()
+    g.start('trajectory', graph.node_command('trajectory', {
+        'mode': 'lockstep', 'duration': 1.0,
+        'required_subscribers': ['reference=2', 'encoder=5']}, use_sim_time=True),
+        tmp_path / 'logs')
+    first, second = Listener('ref_a'), Listener('ref_b')
+    try:
+        first.listen(Reference, topics.REFERENCE)
+        first.start()
+        node = first.node
+        deadline = time.monotonic() + 20.0
+        while time.monotonic() < deadline and node.count_subscribers('/clock') < 1:
+            time.sleep(0.05)
+        assert node.count_subscribers('/clock') == 1  # use_sim_time's TimeSource only
+        time.sleep(2.0)
+        assert node.count_subscribers('/clock') == 1, 'followed /clock with one of two'
+        second.listen(Reference, topics.REFERENCE)
+        second.start()
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and node.count_subscribers('/clock') < 2:
+            time.sleep(0.05)
+        assert node.count_subscribers('/clock') == 2, 'the gate did not open'
+    finally:
+        first.close()
+        second.close()
+        codes = g.stop()
+    assert codes == {'trajectory': 0}, g.tail('trajectory')
 
 
 def report(bag: Path) -> dict:

@@ -407,13 +407,14 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
     graph.start('controller', node_command(
         'controller', {'law': law, 'mode': mode, **every, **(controller_params or {})},
         use_sim_time=True, ros_args=ns), log_dir)
+    required = required_subscribers(bag is not None)
     graph.start('trajectory', node_command('trajectory', {
-        'mode': mode, 'duration': float(duration), **every}, use_sim_time=True, ros_args=ns),
-        log_dir)
+        'mode': mode, 'duration': float(duration), 'required_subscribers': required, **every},
+        use_sim_time=True, ros_args=ns), log_dir)
     graph.start('plant', node_command('plant', {
         'mode': mode, 'sim.duration': float(duration),
-        'sim.required_subscribers': required_subscribers(bag is not None),
-        **every, **(plant_params or {})}, ros_args=ns), log_dir)
+        'sim.required_subscribers': required, **every, **(plant_params or {})}, ros_args=ns),
+        log_dir)
     return graph
 
 
@@ -482,10 +483,11 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
         graph.start('controller', node_command(
             'controller', {'law': law, 'mode': mode}, use_sim_time=lockstep, ros_args=ns),
             log_dir)
-    traj = {'mode': mode, **({'duration': float(duration)} if lockstep else {})}
+    required = required_subscribers(bag is not None) if controller else []
+    traj = {'mode': mode, **({'duration': float(duration)} if lockstep else {}),
+            'required_subscribers': required or ['reference=0']}
     graph.start('trajectory', node_command('trajectory', traj, use_sim_time=lockstep,
                                            ros_args=ns), log_dir)
-    required = required_subscribers(bag is not None) if controller else []
     graph.start('bridge', node_command('bridge', {
         'mode': mode, 'local_port': ports[0], 'target_port': ports[1],
         'required_subscribers': required or ['encoder=0']}, ros_args=ns), log_dir)
