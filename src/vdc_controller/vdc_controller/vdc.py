@@ -41,9 +41,12 @@ v = v_m + v_f / k_x: the virtual stability of 3.4-3.6.
 Parameter adaptation (``vdc_adaptive``; off in the thesis presets). With
 ``adaptation.method: least_squares`` (the default) J, mgl, T_C and b are identified from the
 pressure torque (``identification.ArmIdentifier``, which explains why the tracking error
-alone cannot separate them on the thesis sine). With ``p_function``, and for the fluid and
-valve estimates always, each estimate follows the P function (2.24) with driving signals
-(3.16)-(3.17) and (3.68)-(3.70)::
+alone cannot separate them on the thesis sine), and with ``adaptation.hydraulics`` (the
+default) the valve gain k (theta_v = k theta_v0) and 1/beta from the pressure force (3.50)
+(``identification.HydraulicIdentifier``, fed the raw pressures and a spool model's
+position under the previous command). With ``p_function``, and for the fluid and valve
+estimates without ``hydraulics``, each estimate follows the P function (2.24) with driving
+signals (3.16)-(3.17) and (3.68)-(3.70)::
 
     s_m = Y_m^T (w_r - w),   s_f = Y_f^T (w_r - w) / 1  (torque units, (3.68)),
     s_c = (f_pr - f_p) Y_c^T,   s_v = -(f_pr - f_p) Y_v(s)^T
