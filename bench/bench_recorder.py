@@ -5,7 +5,8 @@
    them; the bag is read back and every message must be there, in order. The rate is
    doubled from 1000 msg/s until messages are lost, then bisected three times between the
    last lossless rate and the first lossy one: the last lossless rate is the figure. Each
-   rate runs 3 s of messages (at least 3000, at most 100000).
+   rate runs 3 s of messages (at least 3000, at most 100000). Idle, then under the
+   background load of ``vdc_testing.load``, in one run.
 2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
    mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
 """
@@ -19,6 +20,7 @@ from pathlib import Path
 
 from vdc_bags import bagio
 from vdc_bringup import graph
+from vdc_testing.load import BackgroundLoad
 
 N = 20000
 PUBLISHER = textwrap.dedent("""
@@ -102,41 +104,63 @@ def writers(tmp: Path) -> tuple[float, float]:
     return rosbags_rate, mcap_rate
 
 
-def main() -> int:
-    rows = []
-    best = 0.0
-    with tempfile.TemporaryDirectory() as tmp:
-        def lossless(rate: float) -> bool:
-            n = int(min(max(rate * 3.0, 3000), 100000))
-            achieved, got, ordered = end_to_end(Path(tmp), rate, n)
-            rows.append((rate, achieved, got, n, ordered))
-            return got == n and ordered
+GOAL = 20000.0  # [msg/s] issue 12
 
-        rate, good, bad = 1000.0, 0.0, None
-        while rate <= 64000.0:
-            if not lossless(rate):
-                bad = rate
-                break
-            good, best = rate, rows[-1][1]
-            rate *= 2.0
-        for _ in range(3 if bad is not None else 0):
-            middle = 0.5 * (good + bad)
-            if lossless(middle):
-                good, best = middle, rows[-1][1]
-            else:
-                bad = middle
+
+def ladder(tmp: Path) -> tuple[list[tuple[float, float, int, int, bool]], float]:
+    """Double the rate until a loss, then bisect three times; (rows, best lossless rate)."""
+    tmp.mkdir(parents=True, exist_ok=True)
+    rows: list[tuple[float, float, int, int, bool]] = []
+    best = 0.0
+
+    def lossless(rate: float) -> bool:
+        n = int(min(max(rate * 3.0, 3000), 100000))
+        achieved, got, ordered = end_to_end(tmp, rate, n)
+        rows.append((rate, achieved, got, n, ordered))
+        return got == n and ordered
+
+    rate, good, bad = 1000.0, 0.0, None
+    while rate <= 64000.0:
+        if not lossless(rate):
+            bad = rate
+            break
+        good, best = rate, rows[-1][1]
+        rate *= 2.0
+    for _ in range(3 if bad is not None else 0):
+        middle = 0.5 * (good + bad)
+        if lossless(middle):
+            good, best = middle, rows[-1][1]
+        else:
+            bad = middle
+    return rows, best
+
+
+def main() -> int:
+    results = {}
+    load = BackgroundLoad(duration=600.0)
+    with tempfile.TemporaryDirectory() as tmp:
+        results['idle'] = ladder(Path(tmp) / 'idle')
+        with load:
+            results['under load'] = ladder(Path(tmp) / 'load')
         rosbags_rate, mcap_rate = writers(Path(tmp))
-    print('recorder end to end, ControllerStatus over Fast DDS (reliable), paced publisher:')
-    for rate, achieved, got, n, ordered in rows:
-        status = 'no loss, in order' if got == n and ordered else f'{n - got} LOST'
-        print(f'  target {rate:7.0f} msg/s: achieved {achieved:7.0f} msg/s, '
-              f'recorded {got}/{n} ({status})')
-    print(f'  throughput without loss: {best:.0f} msg/s (lock-step at 1 kHz needs 6000)')
+    print('recorder end to end, ControllerStatus over Fast DDS (reliable), paced publisher, '
+          f'3 s per rate; load = {load.describe()}:')
+    for where, (rows, best) in results.items():
+        print(f'  {where}:')
+        for rate, achieved, got, n, ordered in rows:
+            status = 'no loss, in order' if got == n and ordered else f'{n - got} LOST'
+            print(f'    target {rate:7.0f} msg/s: achieved {achieved:7.0f} msg/s, '
+                  f'recorded {got}/{n} ({status})')
+        verdict = 'met' if best >= GOAL else 'NOT met'
+        print(f'    throughput without loss: {best:.0f} msg/s (goal {GOAL:.0f}: {verdict}, '
+              f'ratio {best / GOAL:.2f}; lock-step at 1 kHz needs 6000)')
+    idle, loaded = results['idle'][1], results['under load'][1]
+    print(f'  under load / idle = {loaded / idle:.2f}' if idle else '')
     print(f'writers alone, same message, {N} from memory:')
     print(f"  rosbags Writer (the recorder's): {rosbags_rate:9.0f} msg/s")
     print(f'  mcap_ros2 Writer (baseline):      {mcap_rate:9.0f} msg/s  '
           f'(rosbags / mcap_ros2 = {rosbags_rate / mcap_rate:.2f})')
-    print(f'  end to end without loss / mcap_ros2 writer = {best / mcap_rate:.2f}')
+    print(f'  end to end without loss (idle) / mcap_ros2 writer = {idle / mcap_rate:.2f}')
     return 0
 
 
