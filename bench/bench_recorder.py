@@ -56,10 +56,12 @@ def end_to_end(tmp: Path, rate: float, n: int) -> tuple[float, int, bool]:
     g.start('recorder', graph.node_command('recorder', {'output': str(bag)}),
             tmp / f'logs_{rate:.0f}')
     time.sleep(1.5)
-    pub = subprocess.run([sys.executable, '-c', PUBLISHER, str(n), str(rate)],
-                         capture_output=True, text=True, check=True)
+    try:
+        pub = subprocess.run([sys.executable, '-c', PUBLISHER, str(n), str(rate)],
+                             capture_output=True, text=True, check=True)
+    finally:
+        g.stop()  # also when the publisher fails: no recorder left running
     publish_time = float(pub.stdout.split()[0])
-    g.stop()
     ticks = [m.tick for _, m in bagio.topic_messages(bag, 'controller_status')]
     return n / publish_time, len(ticks), ticks == list(range(n))
 

@@ -238,7 +238,8 @@ def test_the_trajectory_follows_the_clock_only_once_its_reference_has_its_subscr
         'mode': 'lockstep', 'duration': 1.0,
         'required_subscribers': ['reference=2', 'encoder=5']}, use_sim_time=True),
         tmp_path / 'logs')
-    first, second = Listener('ref_a'), Listener('ref_b')
+    first = Listener('ref_a')
+    second = None
     try:
         first.listen(Reference, topics.REFERENCE)
         first.start()
@@ -249,6 +250,7 @@ def test_the_trajectory_follows_the_clock_only_once_its_reference_has_its_subscr
         assert node.count_subscribers('/clock') == 1  # use_sim_time's TimeSource only
         time.sleep(2.0)
         assert node.count_subscribers('/clock') == 1, 'followed /clock with one of two'
+        second = Listener('ref_b')
         second.listen(Reference, topics.REFERENCE)
         second.start()
         deadline = time.monotonic() + 10.0
@@ -256,9 +258,10 @@ def test_the_trajectory_follows_the_clock_only_once_its_reference_has_its_subscr
             time.sleep(0.05)
         assert node.count_subscribers('/clock') == 2, 'the gate did not open'
     finally:
-        first.close()
-        second.close()
-        codes = g.stop()
+        codes = g.stop()  # first: a failed assertion must not leave the process running
+        for listener in (first, second):
+            if listener is not None:
+                listener.close()
     assert codes == {'trajectory': 0}, g.tail('trajectory')
 
 
