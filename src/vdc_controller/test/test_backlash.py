@@ -163,15 +163,19 @@ def test_the_baseline_weights_integrate_any_cubic_exactly(coefficients):
     assert baseline == pytest.approx(integral(edges[2], edges[3]), rel=1e-9, abs=1e-6)
 
 
-def reversal_run(inv, direction, lost_rad, smooth, t_reversal=2.0, duration=5.0, lam=0.0):
+def reversal_run(inv, direction, lost_rad, smooth, t_reversal=2.0, duration=5.0, lam=0.0,
+                 before_tick=None):
     """Feed a flank change at t_reversal and a lost motion of lost_rad after it.
 
     The error e = theta_d - theta is smooth(t) plus a ramp from 0 to lost_rad over
     0.05-0.15 s after the change, the step that lost motion leaves when lambda = 0.
+    ``before_tick(k)``, if given, runs before tick k (a resume or retune of the law).
     """
     dt = inv.period
     for k in range(int(round(duration / dt))):
         t = k * dt
+        if before_tick is not None:
+            before_tick(k)
         inv.offset_rate(-direction * 100.0 if t < t_reversal else direction * 100.0)
         ramp = min(max((t - t_reversal - 0.05) / 0.1, 0.0), 1.0)
         inv.observe(smooth(t) + lost_rad * ramp, lam)
@@ -235,13 +239,13 @@ def test_reversals_closer_than_the_window_are_not_used():
 
 def test_a_gap_in_the_updates_drops_the_reversal_whose_window_spans_it():
     inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
-    dt = inv.period
-    for k in range(5000):
-        t = k * dt
+
+    def held_at_2_5_s(k):
         if k == 2500:
             inv.resume()  # the law was held here: the window of the 2 s reversal spans it
-        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
-        inv.observe(math.radians(0.1) if t >= 2.1 else 0.0, 0.0)
+
+    reversal_run(inv, 1, 0.0, lambda t: math.radians(0.1) if t >= 2.1 else 0.0,
+                 before_tick=held_at_2_5_s)
     assert inv.reversals == 0
     assert inv.c == [MotionBacklashGains().c_r0, MotionBacklashGains().c_l0]
 
@@ -304,12 +308,7 @@ def test_lost_motion_that_begins_before_the_flank_change_counts():
     # flank change (inside lead_window = 0.15 s) is all measured.
     inv = MotionBacklashInverse(MotionBacklashGains(adapt=False), 1e-3)
     lost = math.radians(0.05)
-    dt = inv.period
-    for k in range(5000):
-        t = k * dt
-        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
-        ramp = min(max((t - 1.9) / 0.1, 0.0), 1.0)
-        inv.observe(lost * ramp, 0.0)
+    reversal_run(inv, 1, 0.0, lambda t: lost * min(max((t - 1.9) / 0.1, 0.0), 1.0))
     assert inv.last_lost_motion == pytest.approx(0.05, rel=1e-6)
 
 
@@ -345,11 +344,10 @@ def test_retune_to_other_window_lengths_drops_what_was_recorded_before():
     # 0.65 s on, so it would read the zeroed entries before 1.5 s as a jump in the
     # integral of lambda e (e is a steady 1 mrad): it is not used.
     inv = MotionBacklashInverse(MotionBacklashGains(), 1e-3)
-    dt = inv.period
-    for k in range(5000):
-        t = k * dt
+
+    def retuned_at_1_5_s(k):
         if k == 1500:
             inv.retune(MotionBacklashGains(baseline_window=0.5))
-        inv.offset_rate(-100.0 if t < 2.0 else 100.0)
-        inv.observe(1e-3, 5.0)
+
+    reversal_run(inv, 1, 0.0, lambda t: 1e-3, lam=5.0, before_tick=retuned_at_1_5_s)
     assert inv.reversals == 0
