@@ -103,7 +103,6 @@ N_PARAMETERS = 4
 N_HYDRAULIC = 3
 
 
-
 class SecondOrderFilter:
     """H(s) = w_f^2 / (s^2 + 2 w_f s + w_f^2), semi-implicit Euler at period ``dt``.
 

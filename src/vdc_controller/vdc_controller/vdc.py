@@ -698,9 +698,9 @@ class VdcController:
         return replace(self.config.model.valve, area_a=e.area_a, area_b=e.area_b,
                        c_p1=e.c_p1, c_n1=e.c_n1, c_p2=e.c_p2, c_n2=e.c_n2)
 
-    def _identify_hydraulics(self, est: Estimates, theta: float, offset: float, p_a: float,
-                             p_b: float, p_s: float) -> Estimates:
-        """Feed the hydraulic identifier the raw pressures; ``est`` with k theta_v0, 1/beta.
+    def _identify_hydraulics(self, theta: float, offset: float, p_a: float, p_b: float,
+                             p_s: float) -> dict[str, float]:
+        """Feed the hydraulic identifier the raw pressures; return k theta_v0 and 1/beta.
 
         The raw samples, not the GMA-filtered ones the law uses: the filter's lag would
         sit between the pressures and the spool model's flow.
@@ -716,9 +716,10 @@ class VdcController:
         lo, hi = ad.lower_ratio, ad.upper_ratio
         gain = clip(gain, lo, hi)
         n = self._nominal
-        return est._replace(
-            inv_bulk_modulus=clip(inv_beta, lo * n.inv_bulk_modulus, hi * n.inv_bulk_modulus),
-            c_p1=gain * n.c_p1, c_n1=gain * n.c_n1, c_p2=gain * n.c_p2, c_n2=gain * n.c_n2)
+        return {'inv_bulk_modulus': clip(inv_beta, lo * n.inv_bulk_modulus,
+                                         hi * n.inv_bulk_modulus),
+                'c_p1': gain * n.c_p1, 'c_n1': gain * n.c_n1, 'c_p2': gain * n.c_p2,
+                'c_n2': gain * n.c_n2}
 
     def update(self, reference: Reference, sample: Sample) -> VdcOutput:
         """Compute the valve command for this period (laws in the module docstring).
@@ -778,8 +779,26 @@ class VdcController:
         u = max(-g.u_max, min(g.u_max, v))
         if cfg.adaptation.enabled:
             # Desired-compensation regressors (reference signals in Y, module docstring).
+            ad = cfg.adaptation
+            # The estimates least squares identify (identification.py), by name; every other
+            # one follows its P function.
+            identified: dict[str, float] = {}
+            identifier = self._identifier
+            if identifier is not None:
+                identifier.update(theta, reference.omega, r * f_p)
+                identified.update(
+                    (name, clip(e, ad.lower_ratio * n, ad.upper_ratio * n))
+                    for name, e, n in zip(ESTIMATE_NAMES, identifier.estimates(),
+                                          self._nominal, strict=False))
+            if self._hydraulic is not None:
+                identified.update(self._identify_hydraulics(
+                    theta, motion.offset if motion is not None else 0.0, sample.p_a,
+                    sample.p_b, sample.p_s))
             force_err = f_pr - f_p
-            y_v = valve_inverse.valve_regressor(u_d, p_a, p_b, p_s, lengths, valve)
+            # theta_v's P-function regressor, unless the hydraulic identifier gives theta_v
+            # (NaN: not used).
+            y_v = (valve_inverse.valve_regressor(u_d, p_a, p_b, p_s, lengths, valve)
+                   if self._hydraulic is None else (math.nan,) * 4)
             y_dot_d = r * reference.omega
             # Driving signal of each estimate, in ``Estimates`` order.
             drive = (reference.alpha * omega_err,
@@ -789,26 +808,11 @@ class VdcController:
                      force_err * y_dot_d / lengths[0], force_err * y_dot_d / lengths[1],
                      -force_err * y_v[0], -force_err * y_v[1], -force_err * y_v[2],
                      -force_err * y_v[3])
-            ad = cfg.adaptation
-            # The identifier's J, mgl, T_C, b (least squares) come first; the rest follow
-            # the P function.
-            identified: list[float] = []
-            identifier = self._identifier
-            if identifier is not None:
-                identifier.update(theta, reference.omega, r * f_p)
-                identified = [clip(e, ad.lower_ratio * n, ad.upper_ratio * n)
-                              for e, n in zip(identifier.estimates(), self._nominal,
-                                              strict=False)]
-            first = len(identified)
-            est = Estimates._make(identified + [
-                projected_step(e, s_i, rho, ad.lower_ratio * nominal,
-                               ad.upper_ratio * nominal, dt)
-                for e, s_i, rho, nominal in zip(est[first:], drive[first:], ad.rho[first:],
-                                                self._nominal[first:], strict=True)])
-            if self._hydraulic is not None:
-                est = self._identify_hydraulics(
-                    est, theta, motion.offset if motion is not None else 0.0, sample.p_a,
-                    sample.p_b, sample.p_s)
+            est = Estimates._make(
+                identified[name] if name in identified else projected_step(
+                    e, s_i, rho, ad.lower_ratio * nominal, ad.upper_ratio * nominal, dt)
+                for name, e, s_i, rho, nominal in zip(ESTIMATE_NAMES, est, drive, ad.rho,
+                                                      self._nominal, strict=True))
             self.estimates = est
         self._last_command = u
         return VdcOutput(
