@@ -355,16 +355,19 @@ def no_worse_checks(summary: Mapping[str, Mapping[str, Any]], plants: Mapping[st
     return text, not worse, count
 
 
+def hydraulic_ratios(entry: Mapping[str, Any]) -> tuple[float, float]:
+    """A cell's (k, 1/beta) over the plant's truth; k is every flow coefficient's ratio."""
+    est, tr = entry['estimates'], entry['truth']
+    return est['c_p1'] / tr['c_p1'], est['inv_bulk_modulus'] / tr['inv_bulk_modulus']
+
+
 def hydraulic_checks(summary: Mapping[str, Mapping[str, Any]]) -> tuple[str, bool]:
     """The valve gain k and 1/beta of vdc_adaptive against the truth, within 10 %."""
     lines = ['| plant | reference | k / truth | 1/beta / truth | ok |', '|---|---|---|---|---|']
     ok_all = True
     for plant in ('nominal', 'valve +30 %', 'valve -30 %', 'beta 800 MPa'):
         for reference in REFERENCES:
-            e = summary[key('vdc_adaptive', plant, reference)]
-            est, tr = e['estimates'], e['truth']
-            gain = est['c_p1'] / tr['c_p1']
-            inv_beta = est['inv_bulk_modulus'] / tr['inv_bulk_modulus']
+            gain, inv_beta = hydraulic_ratios(summary[key('vdc_adaptive', plant, reference)])
             # k must be found wherever the valve moves; 1/beta where f_p_dot is excited
             # (not the step's hold); the check is on k, 1/beta is reported.
             ok = abs(gain - 1.0) <= 0.1
@@ -382,12 +385,10 @@ def held_out_table(summary: Mapping[str, Mapping[str, Any]]) -> str:
         for plant in HELD_OUT_PLANTS:
             a = summary[key('vdc_adaptive', plant, reference)]
             b = summary[key('vdc_bsi', plant, reference)]
-            est, tr = a['estimates'], a['truth']
+            gain, inv_beta = hydraulic_ratios(a)
             lines.append(
                 f'| {plant} | {reference} | {_fmt(b["steady_max_abs_error_true_deg"])} | '
-                f'{_fmt(a["steady_max_abs_error_true_deg"])} | '
-                f'{est["c_p1"] / tr["c_p1"]:.3f} | '
-                f'{est["inv_bulk_modulus"] / tr["inv_bulk_modulus"]:.3f} |')
+                f'{_fmt(a["steady_max_abs_error_true_deg"])} | {gain:.3f} | {inv_beta:.3f} |')
     return '\n'.join(lines)
 
 
