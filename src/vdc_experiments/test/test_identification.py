@@ -12,6 +12,7 @@ import pytest
 from hydraulic_plant_sim.params import ARCMIN
 from vdc_experiments import closed_loop, config
 from vdc_experiments.offline import ProfileSpec, make_profile, make_run
+from vdc_experiments.report import command_metrics
 from vdc_experiments.robustness import PLANTS
 from vdc_experiments.robustness import truth as truth_of
 
@@ -132,8 +133,8 @@ def test_the_gap_ratio_of_the_hydraulic_fit_sees_a_worn_spline_the_chirp_does_no
 
 
 def steady_error(log):
-    steady = log.t >= log.t[-1] - 20.0
-    return float(abs(log.theta_d[steady] - log.theta_true[steady]).max())
+    """The matrix's figure: steady max |theta_d - theta| of the true angle [deg]."""
+    return command_metrics(log)['steady_max_abs_error_true_deg']
 
 
 @pytest.mark.parametrize('plant', ['valve +30 %', 'beta 800 MPa'])
