@@ -6,11 +6,14 @@ sample; the recorder records every topic. Each row is a
 run: idle and under the background load of ``vdc_testing.load`` (a busy loop per core and
 a memory stream, normal priority), adding one lever per row:
 
-1. the SingleThreadedExecutor at normal priority (the graph before issue 12);
-2. the EventsExecutor (``realtime.executor: events``) for every node;
-3. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
-4. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
-   ``realtime:=true``: loop 50, trajectory 45, recorder 1), with the EventsExecutor.
+1. rclpy's SingleThreadedExecutor at normal priority (the graph before issue 12);
+2. its EventsExecutor (``realtime.executor: events``) for every node;
+3. the suite's LeanExecutor (``lean``, the default) for every node;
+4. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
+5. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
+   ``realtime:=true``: loop 50, trajectory 45, recorder 1).
+
+Rows 4 and 5 use the LeanExecutor.
 
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
@@ -47,12 +50,14 @@ class Lever:
 
 SINGLE = Lever('SingleThreadedExecutor', {'realtime.executor': 'single'})
 EVENTS = Lever('EventsExecutor', {'realtime.executor': 'events'})
-LOOP_FIFO = Lever(f'+ loop at SCHED_FIFO {PRIORITY}', {'realtime.executor': 'events'},
+LEAN = Lever('LeanExecutor', {'realtime.executor': 'lean'})
+LOOP_FIFO = Lever(f'+ loop at SCHED_FIFO {PRIORITY}', {'realtime.executor': 'lean'},
                   loop_params={'realtime.priority': PRIORITY})
 ALL_FIFO = Lever('+ every node by role (config/realtime.yaml)',
-                 {'realtime.executor': 'events'}, realtime=True)
-ROWS = [('idle', SINGLE), ('idle', EVENTS), ('idle', ALL_FIFO),
-        ('load', SINGLE), ('load', EVENTS), ('load', LOOP_FIFO), ('load', ALL_FIFO)]
+                 {'realtime.executor': 'lean'}, realtime=True)
+ROWS = [('idle', SINGLE), ('idle', LEAN), ('idle', ALL_FIFO),
+        ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
+        ('load', ALL_FIFO)]
 
 
 def deadman_events(bag: Path) -> int:

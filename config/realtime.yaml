@@ -5,7 +5,8 @@
 # The loop (plant or bridge, and the controller) highest, the trajectory (it feeds the
 # controller every period) just below, the recorder lowest of all but above every
 # normal-priority process. Measured in bench/bench_realtime.py (docs/benchmarks.md). The
-# executor stays rclpy's SingleThreadedExecutor (realtime.executor: docs/realtime.md).
+# executor is every node's default, the suite's LeanExecutor (realtime.executor:
+# docs/realtime.md).
 hydraulic_plant_sim:
   ros__parameters:
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: ros2_control controller_manager's default thread_priority 50

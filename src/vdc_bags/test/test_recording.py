@@ -35,16 +35,32 @@ def test_stamp_is_read_from_the_cdr_header():
 def test_expected_missing_gaps_and_repeats():
     stats = TopicStats(rate=1000.0)
     stamps = [k * 1_000_000 for k in range(1000) if not 300 <= k < 350]  # 50 lost
-    stamps += [stamps[-1], stamps[10]]  # a duplicate and a late one
     for s in stamps:
         stats.add(cdr(s))
+    stats.add(cdr(stamps[-1], b'\x01' * 16))  # the same stamp, other content
+    stats.add(cdr(stamps[10]))  # a late one, long after
     assert stats.expected == 1000
     assert stats.received == 952 and stats.repeated == 2
     assert stats.missing == 50
     assert stats.gaps == 1
     table = format_report({'/encoder': stats, '/diagnostics': TopicStats()})
-    assert '| /encoder | 1000 | 952 | 0 | 1000 | 50 | 1 | 2 |' in table
-    assert '| /diagnostics | - | 0 | 0 | - | - | - | - |' in table
+    assert '| /encoder | 1000 | 952 | 0 | 1000 | 50 | 1 | 2 | 0 |' in table
+    assert '| /diagnostics | - | 0 | 0 | - | - | - | - | - |' in table
+
+
+def test_a_re_sent_tick_is_counted_once_and_not_written():
+    """The plant re-sends tick 1 (the same bytes), and the trajectory its lookahead."""
+    stats = TopicStats(rate=1000.0, start=0)
+    sent = [cdr(k * 1_000_000) for k in range(3)]
+    kept = [stats.add(m) for m in sent + [sent[1], sent[2]] + [cdr(3_000_000)]]
+    assert kept == [True, True, True, False, False, True]
+    assert (stats.received, stats.resent, stats.repeated, stats.missing) == (6, 2, 0, 0)
+    assert report_mapping({'/reference': stats})['/reference']['resent'] == 2
+    # Byte-identical only: the same stamp with other content is a repeat, and is kept.
+    assert stats.add(cdr(3_000_000, b'\x02' * 16)) and stats.repeated == 1
+    # Topics without a rate (diagnostics, latched data) are never filtered.
+    other = TopicStats()
+    assert other.add(sent[0]) and other.add(sent[0]) and other.resent == 0
 
 
 def test_counts_start_at_the_run_start_not_at_the_first_message():

@@ -270,7 +270,8 @@ class RecorderNode(RangedParameters, Node):
         stats = self.stats[topic]
 
         def write(data: bytes, now: int) -> None:
-            stats.add(data)
+            if not stats.add(data):
+                return  # a re-sent tick: in the bag already (vdc_bags.recording)
             if stats.received == 1 and stats.start is not None:
                 self.report_late(topic, stats)
             if self.closed or self.failed:

@@ -14,17 +14,28 @@ reporting nothing missing. Without an announcement (no plant or bridge in the gr
 count starts at the first stamp received. A message lost anywhere between the start and
 the last one shows as ``missing``, and a silent stretch longer than 1.5 periods counts as
 one ``gap``. Stamps that do not advance count as ``repeated`` (duplicates or reordering).
+
+A message of a known-rate topic that is byte-identical to one of the last ``RECENT`` on
+that topic is a re-send: the lock-step plant sends a tick left unanswered for 1 s again,
+the same messages (``vdc_common.start_gate.Resend``), and the trajectory and the
+controller repeat theirs for it. It is counted as ``resent`` and not written, so that a
+bag holds each tick once and a run with a re-send records the same bag as one without.
+Two distinct samples of a 1 kHz topic are never byte-identical: their stamps differ.
 """
 
 from __future__ import annotations
 
 import struct
+from collections import deque
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from vdc_common.units import NS_PER_S
 
 CDR_HEADER = 4  # encapsulation kind (2 bytes) + options (2 bytes)
+#: Messages per topic a re-send is compared with: a re-sent tick repeats at most the
+#: references of its lookahead (``trajectory_gen``: 1 by default) [-].
+RECENT = 16
 
 
 class RecordingError(ValueError):
@@ -83,6 +94,8 @@ class TopicStats:
         first, last: lowest and highest stamp seen [ns].
         gaps: silent stretches longer than 1.5 periods [-].
         repeated: messages whose stamp did not advance [-].
+        resent: re-sent messages, not written (byte-identical to one of the last
+            ``RECENT``; known-rate topics only) [-].
         start: the run's first stamp [ns] (``run_start``), or None if not announced.
     """
 
@@ -94,16 +107,27 @@ class TopicStats:
     gaps: int = 0
     repeated: int = 0
     start: int | None = None
+    resent: int = 0
+    recent: deque[bytes] = field(default_factory=lambda: deque(maxlen=RECENT), repr=False)
 
-    def add(self, data: bytes | memoryview) -> None:
-        """Account one received message (its stamp only matters if the rate is known)."""
+    def add(self, data: bytes | memoryview) -> bool:
+        """Account one received message (its stamp only matters if the rate is known).
+
+        Returns:
+            False for a re-send (counted in ``resent``): the caller does not write it.
+        """
         self.received += 1
         if self.rate is None:
-            return
+            return True
+        key = bytes(data)
+        if key in self.recent:
+            self.resent += 1
+            return False
+        self.recent.append(key)
         try:
             stamp = cdr_stamp(data)
         except ValueError:
-            return
+            return True
         newest = self.last  # the highest stamp before this one
         if newest is not None:
             if stamp <= newest:
@@ -112,6 +136,7 @@ class TopicStats:
                 self.gaps += 1
         self.first = stamp if self.first is None else min(self.first, stamp)
         self.last = stamp if self.last is None else max(self.last, stamp)
+        return True
 
     @property
     def origin(self) -> int | None:
@@ -142,23 +167,24 @@ class TopicStats:
 
     @property
     def missing(self) -> int | None:
-        """Expected minus (received - repeated), or None without a rate."""
+        """Expected minus (received - resent - repeated), or None without a rate."""
         expected = self.expected
-        return None if expected is None else expected - (self.received - self.repeated)
+        return None if expected is None else expected - (
+            self.received - self.resent - self.repeated)
 
 
 def format_report(stats: Mapping[str, TopicStats]) -> str:
     """A markdown table of every topic's counts."""
     lines = ['| topic | rate [Hz] | received | written | expected | missing | gaps | repeated '
-             '| missing at start |',
-             '|---|---|---|---|---|---|---|---|---|']
+             '| re-sent | missing at start |',
+             '|---|---|---|---|---|---|---|---|---|---|']
     for topic, s in sorted(stats.items()):
         def cell(value: object) -> str:
             return '-' if value is None else str(value)
         lines.append(f'| {topic} | {cell(s.rate and f"{s.rate:g}")} | {s.received} | '
                      f'{s.written} | {cell(s.expected)} | {cell(s.missing)} | '
                      f'{s.gaps if s.rate else "-"} | {s.repeated if s.rate else "-"} | '
-                     f'{cell(s.missing_at_start)} |')
+                     f'{s.resent if s.rate else "-"} | {cell(s.missing_at_start)} |')
     return '\n'.join(lines)
 
 
@@ -166,7 +192,7 @@ def report_mapping(stats: Mapping[str, TopicStats]) -> dict[str, dict[str, objec
     """The counts as plain data (for YAML)."""
     return {topic: {'rate_hz': s.rate, 'received': s.received, 'written': s.written,
                     'expected': s.expected, 'missing': s.missing, 'gaps': s.gaps,
-                    'repeated': s.repeated, 'run_start': s.start,
+                    'repeated': s.repeated, 'resent': s.resent, 'run_start': s.start,
                     'missing_at_start': s.missing_at_start}
             for topic, s in sorted(stats.items())}
 

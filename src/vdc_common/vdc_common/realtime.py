@@ -23,10 +23,12 @@ import resource
 from dataclasses import dataclass
 from pathlib import Path
 
-#: The executors a node can spin in: rclpy's ``SingleThreadedExecutor`` (``single``) and
-#: its ``EventsExecutor`` (``events``, C++, one callback per ready entity, no wait-set
-#: rebuild per wakeup). ``vdc_ros_common.node_main.spin`` runs them.
-EXECUTORS = ('single', 'events')
+#: The executors a node can spin in: rclpy's ``SingleThreadedExecutor`` (``single``), its
+#: ``EventsExecutor`` (``events``, C++, one callback per ready entity, no wait-set rebuild
+#: per wakeup) and the suite's ``vdc_ros_common.lean_executor.LeanExecutor`` (``lean``:
+#: rclpy's single-threaded semantics over a cached wait set, callbacks called directly).
+#: ``vdc_ros_common.node_main.spin`` runs them.
+EXECUTORS = ('single', 'events', 'lean')
 
 #: SCHED_FIFO priorities Linux allows [-].
 PRIORITY_MIN, PRIORITY_MAX = 1, 99
@@ -55,7 +57,7 @@ class RealtimeConfig:
     cpus: tuple[int, ...] = ()
     lock_memory: bool = False
     freeze_gc: bool = False
-    executor: str = 'single'
+    executor: str = 'lean'
 
     def validate(self) -> RealtimeConfig:
         """Check the values, return self.

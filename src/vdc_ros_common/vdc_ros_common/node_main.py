@@ -210,6 +210,10 @@ def make_executor(kind: str) -> Executor:
         from rclpy.experimental import EventsExecutor
 
         return EventsExecutor()
+    if kind == 'lean':
+        from vdc_ros_common.lean_executor import LeanExecutor
+
+        return LeanExecutor()
     return SingleThreadedExecutor()
 
 

@@ -307,8 +307,8 @@ REALTIME_DESCRIPTIONS = {
     'realtime.cpu_affinity': 'CPUs to run on: 1, [0, 1] or "0,1"; empty = any [-]',
     'realtime.lock_memory': 'mlockall after start-up: no page faults in the loop [-]',
     'realtime.gc_freeze': 'gc.freeze() after start-up [-]',
-    'realtime.executor': 'rclpy executor: single (SingleThreadedExecutor) or events '
-                         '(EventsExecutor) [-]',
+    'realtime.executor': 'executor: lean (vdc_ros_common.lean_executor), single '
+                         '(SingleThreadedExecutor) or events (EventsExecutor) [-]',
 }
 
 

@@ -1,0 +1,175 @@
+"""``LeanExecutor`` against rclpy's executor contract, on real rclpy and Fast DDS in-process.
+
+Each test spins real nodes: messages go through the middleware, services are called by a
+real client, and the context's shutdown ends the spin as Ctrl-C does.
+"""
+
+import os
+from collections.abc import Iterator
+
+import pytest
+
+if not os.environ.get('CI'):
+    pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
+
+import rclpy  # noqa: E402
+from rcl_interfaces.srv import GetParameters  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import ExternalShutdownException  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from std_msgs.msg import Int64  # noqa: E402
+
+from vdc_ros_common.lean_executor import LeanExecutor  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def context() -> Iterator[Context]:
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def spin_until(executor: LeanExecutor, done, timeout_s: float = 10.0) -> None:
+    """spin_once until ``done()`` or the timeout (a failed assertion, not a hang)."""
+    import time
+
+    end = time.monotonic() + timeout_s
+    while not done():
+        assert time.monotonic() < end, 'timed out'
+        executor.spin_once(timeout_sec=0.05)
+
+
+def test_timers_subscriptions_in_order_and_every_message(context):
+    node = Node('lean_pub_sub', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    got: list[int] = []
+    pub = node.create_publisher(Int64, 'lean_numbers', 100)
+    node.create_subscription(Int64, 'lean_numbers', lambda m: got.append(m.data), 100)
+    sent = iter(range(200))
+
+    def on_timer() -> None:
+        for _ in range(5):
+            value = next(sent, None)
+            if value is not None:
+                pub.publish(Int64(data=value))
+
+    spin_until(executor, lambda: pub.get_subscription_count() == 1)
+    node.create_timer(0.002, on_timer)
+    spin_until(executor, lambda: len(got) == 200)
+    assert got == list(range(200))
+    assert executor.callbacks >= 200 + 40
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context):
+    """A timer created in a callback runs; one destroyed in its own callback runs no more."""
+    node = Node('lean_entities', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    calls = {'once': 0, 'later': 0}
+    timers = {}
+
+    def once() -> None:
+        calls['once'] += 1
+        node.destroy_timer(timers['once'])
+        timers['later'] = node.create_timer(0.001, later)
+
+    def later() -> None:
+        calls['later'] += 1
+
+    timers['once'] = node.create_timer(0.001, once)
+    spin_until(executor, lambda: calls['later'] >= 20)
+    assert calls['once'] == 1
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_parameter_services_answer_a_real_client(context):
+    """What ``ros2 param get`` does: a GetParameters request, answered while it spins."""
+    server = Node('lean_server', context=context)
+    server.declare_parameter('gain', 4.5)
+    caller = Node('lean_caller', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(server)
+    executor.add_node(caller)
+    client = caller.create_client(GetParameters, '/lean_server/get_parameters')
+    spin_until(executor, client.service_is_ready)
+    future = client.call_async(GetParameters.Request(names=['gain']))
+    spin_until(executor, future.done)
+    assert future.result().values[0].double_value == 4.5
+    executor.shutdown()
+    server.destroy_node()
+    caller.destroy_node()
+
+
+def test_a_coroutine_callback_runs_as_a_task(context):
+    node = Node('lean_coroutine', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    done: list[bool] = []
+
+    async def callback() -> None:
+        done.append(True)
+        timer.cancel()
+
+    timer = node.create_timer(0.001, callback)
+    spin_until(executor, lambda: bool(done))
+    assert done == [True]
+    executor.shutdown()
+    node.destroy_node()
+
+
+def test_the_context_shutting_down_in_a_callback_ends_the_spin(context):
+    """``rclpy.try_shutdown`` in a callback (a bounded run's end) ends ``spin`` quietly."""
+    node = Node('lean_shutdown', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    ticks: list[int] = []
+
+    def on_timer() -> None:
+        ticks.append(1)
+        if len(ticks) == 3:
+            rclpy.try_shutdown(context=context)
+
+    node.create_timer(0.001, on_timer)
+    executor.spin()
+    assert len(ticks) == 3
+    executor.shutdown(timeout_sec=0.0)
+    node.destroy_node()
+
+
+def test_the_context_shutting_down_during_the_wait_wakes_it(context):
+    """Ctrl-C's handler shuts the context down from outside: the wait ends at once."""
+    import threading
+    import time
+
+    node = Node('lean_wait', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    threading.Timer(0.2, rclpy.try_shutdown, kwargs={'context': context}).start()
+    start = time.monotonic()
+    with pytest.raises(ExternalShutdownException):
+        while time.monotonic() - start < 10.0:  # (a wakeup by add_node comes first)
+            executor.spin_once(timeout_sec=5.0)
+    assert time.monotonic() - start < 2.0
+    executor.shutdown(timeout_sec=0.0)
+    node.destroy_node()
+
+
+def test_shutdown_from_another_thread_ends_the_spin(context):
+    import threading
+
+    node = Node('lean_stop', context=context)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin)
+    thread.start()
+    executor.shutdown()
+    thread.join(timeout=5.0)
+    assert not thread.is_alive()
+    node.destroy_node()

@@ -1,0 +1,291 @@
+"""``LeanExecutor``: rclpy's single-threaded semantics over one cached wait set (issue 12).
+
+rclpy's ``SingleThreadedExecutor`` rebuilds its wait set on every wakeup (an ``ExitStack``
+entering every handle, a new ``rcl_wait_set_t``) and runs each ready callback as a
+``Task`` wrapping two coroutines. On this machine that is about 0.2 ms of Python per
+callback, against 0.01 ms for the callback of the lock-step controller itself
+(``bench/bench_lockstep.py``, ``bench/bench_pingpong.py``). This executor keeps the
+entities' wait set from one wakeup to the next (it is rebuilt only when the nodes'
+entities change) and calls the callbacks directly, in rclpy's order: waitables, then per
+node timers, subscriptions, guard conditions, clients, services; one take per ready entity
+per wakeup, as rclpy does.
+
+What it does not do, and where that matters:
+
+* **Callback groups** are not consulted: one thread runs every callback, so a mutually
+  exclusive group can never be busy. A reentrant group gains nothing from it either.
+* **Coroutine callbacks** (``async def``) are handed to rclpy's ``Task`` machinery
+  (``create_task``) and stepped once per wakeup, so an ``await`` on a service's future
+  works. The suite's own nodes have none; the tools that await (``ros2 param`` on the
+  other end, the probes) are served as ordinary service requests.
+* **Handles are not guarded** by their ``Destroyable`` context during the wait: an entity
+  is destroyed only by a callback in this thread (``destroy_timer``), after which the
+  next wakeup notices the changed entity list and rebuilds. Destroying a node's entities
+  from another thread while it spins is not supported.
+
+Shutdown is rclpy's: the context's shutdown (Ctrl-C, ``rclpy.try_shutdown``) wakes the
+wait and ends ``spin`` with ``ExternalShutdownException``; ``shutdown()`` ends it with
+``ShutdownException`` (caught by ``spin``).
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.context import Context
+from rclpy.executors import (
+    Executor,
+    ExternalShutdownException,
+    ShutdownException,
+    TimeoutObject,
+)
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+
+_NS_PER_S = 1_000_000_000
+
+
+class _Entities:
+    """One snapshot of the nodes' entities, with their wait set."""
+
+    def __init__(self, nodes: list[Node], guards: list[Any], context: Context) -> None:
+        self.waitables: list[Any] = []
+        self.timers: list[Any] = []
+        self.subscriptions: list[Any] = []
+        self.guards: list[Any] = []
+        self.clients: list[Any] = []
+        self.services: list[Any] = []
+        for node in nodes:
+            self.waitables.extend(node.waitables)
+            self.timers.extend(node.timers)
+            self.subscriptions.extend(node.subscriptions)
+            self.guards.extend(node.guards)
+            self.clients.extend(node.clients)
+            self.services.extend(node.services)
+        self.executor_guards = [g for g in guards if g is not None]
+        counts = [len(self.subscriptions), len(self.guards) + len(self.executor_guards),
+                  len(self.timers), len(self.clients), len(self.services), 0]
+        for waitable in self.waitables:
+            n = waitable.get_num_entities()
+            counts = [counts[0] + n.num_subscriptions, counts[1] + n.num_guard_conditions,
+                      counts[2] + n.num_timers, counts[3] + n.num_clients,
+                      counts[4] + n.num_services, counts[5] + n.num_events]
+        self.wait_set = _rclpy.WaitSet(*counts, context.handle)
+        self.signature = signature(nodes, guards)
+
+    def fill(self) -> None:
+        """Put every entity into the (cleared) wait set."""
+        ws = self.wait_set
+        ws.clear_entities()
+        for sub in self.subscriptions:
+            ws.add_subscription(sub.handle)
+        for gc in self.guards:
+            ws.add_guard_condition(gc.handle)
+        for gc in self.executor_guards:
+            ws.add_guard_condition(gc.handle)
+        for tmr in self.timers:
+            ws.add_timer(tmr.handle)
+        for cli in self.clients:
+            ws.add_client(cli.handle)
+        for srv in self.services:
+            ws.add_service(srv.handle)
+        for waitable in self.waitables:
+            waitable.add_to_wait_set(ws)
+
+
+def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
+    """How many entities of each kind ``nodes`` have, and which executor guards there are.
+
+    Creating an entity wakes the executor (rclpy's ``Node._wake_executor``), which then
+    rebuilds (``LeanExecutor.wake``); destroying a timer, client, service or guard does
+    not, but changes a count.
+    The counts read rclpy 7.1's lists directly: building the snapshot's identity tuple on
+    every wakeup cost 2 % of a ping-pong's CPU.
+    """
+    out = [id(g) for g in guards]
+    for node in nodes:
+        out += (id(node), len(node._subscriptions), len(node._timers), len(node._guards),
+                len(node._clients), len(node._services), len(node._Node__waitables))
+    return tuple(out)
+
+
+class LeanExecutor(Executor):
+    """Single-threaded executor with a cached wait set and direct callback calls."""
+
+    def __init__(self, *, context: Context | None = None) -> None:
+        super().__init__(context=context)
+        self._entities: _Entities | None = None
+        self._rebuild = True  # wake(): a node created an entity
+        # Held while a wakeup runs: shutdown() from another thread destroys the guards only
+        # once the wait that holds their handles has returned (they are not Destroyable-
+        # guarded here).
+        self._busy = threading.RLock()
+        #: Wakeups and callbacks run (for the benchmarks) [-].
+        self.wakeups = 0
+        self.callbacks = 0
+
+    def spin(self) -> None:
+        """Run callbacks until the context shuts down or ``shutdown()`` is called."""
+        try:
+            while self._context.ok() and not self._is_shutdown:
+                self.spin_once()
+        except ShutdownException:
+            pass
+
+    def wake(self) -> None:
+        """A node created an entity (``Node._wake_executor``): rebuild, and wake the wait."""
+        self._rebuild = True
+        super().wake()
+
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
+        """Stop: wake the spin, wait for its wakeup to end (``None``: as long as it takes).
+
+        Returns:
+            False if a wakeup was still running when ``timeout_sec`` expired.
+        """
+        with self._shutdown_lock:
+            self._is_shutdown = True
+            if self._guard is not None:
+                self._guard.trigger()
+        if timeout_sec is None or timeout_sec < 0:
+            acquired = self._busy.acquire()
+        else:
+            acquired = self._busy.acquire(timeout=timeout_sec) if timeout_sec > 0 else (
+                self._busy.acquire(blocking=False))
+        if not acquired:
+            return False
+        try:
+            return super().shutdown(timeout_sec)
+        finally:
+            self._busy.release()
+
+    def spin_once(self, timeout_sec: float | None = None) -> None:
+        """Wait (``None``: forever; 0: not at all) and run every entity that is ready.
+
+        Raises:
+            ExternalShutdownException: the context was shut down.
+            ShutdownException: ``shutdown()`` was called.
+        """
+        self._run_once(timeout_sec)
+
+    def spin_once_until_future_complete(self, future: Any,
+                                        timeout_sec: float | TimeoutObject | None = None
+                                        ) -> None:
+        """As ``spin_once`` (the future is completed by a callback or task it runs)."""
+        if isinstance(timeout_sec, TimeoutObject):
+            timeout_sec = timeout_sec.timeout
+        self._run_once(timeout_sec)
+
+    def _snapshot(self) -> _Entities:
+        """The cached entities, rebuilt if a node gained or lost one."""
+        nodes = self.get_nodes()
+        guards = [self._guard, self._sigint_gc]
+        cached = self._entities
+        if self._rebuild or cached is None or cached.signature != signature(nodes, guards):
+            cached = self._entities = _Entities(nodes, guards, self._context)
+            self._rebuild = False
+        return cached
+
+    def _run_once(self, timeout_sec: float | None) -> None:
+        with self._busy:
+            self._wake_and_run(timeout_sec)
+
+    def _wake_and_run(self, timeout_sec: float | None) -> None:
+        if self._is_shutdown:
+            raise ShutdownException()
+        self._run_tasks()
+        entities = self._snapshot()
+        entities.fill()
+        ws = entities.wait_set
+        timeout_ns = -1 if timeout_sec is None or timeout_sec < 0 else int(
+            timeout_sec * _NS_PER_S)
+        ws.wait(timeout_ns)
+        if self._is_shutdown:
+            raise ShutdownException()
+        if not self._context.ok():
+            raise ExternalShutdownException()
+        self.wakeups += 1
+        for waitable in entities.waitables:
+            if waitable.is_ready(ws):
+                for future in waitable._futures:
+                    future._set_executor(self)
+                self._call(waitable.execute, waitable.take_data())
+        ready = ws.get_ready_entities('timer')
+        if ready:
+            for tmr in entities.timers:
+                # is_timer_ready: rclpy's workaround for cancelled timers reported ready.
+                if tmr.handle.pointer in ready and tmr.handle.is_timer_ready():
+                    tmr.handle.call_timer()
+                    self._call(tmr.callback)
+        ready = ws.get_ready_entities('subscription')
+        if ready:
+            for sub in entities.subscriptions:
+                if sub.handle.pointer in ready:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                    if taken is None:
+                        continue
+                    if sub._callback_type is sub.CallbackType.MessageOnly:
+                        self._call(sub.callback, taken[0])
+                    else:
+                        self._call(sub.callback, *taken)
+        ready = ws.get_ready_entities('guard_condition')
+        if ready:
+            for gc in entities.guards:
+                if gc.handle.pointer in ready and gc.callback is not None:
+                    self._call(gc.callback)
+        ready = ws.get_ready_entities('client')
+        if ready:
+            for cli in entities.clients:
+                if cli.handle.pointer in ready:
+                    self._take_response(cli)
+        ready = ws.get_ready_entities('service')
+        if ready:
+            for srv in entities.services:
+                if srv.handle.pointer in ready:
+                    request, header = srv.handle.service_take_request(srv.srv_type.Request)
+                    if header is None:
+                        continue
+                    response = srv.callback(request, srv.srv_type.Response())
+                    srv.send_response(response, header)
+                    self.callbacks += 1
+
+    def _take_response(self, cli: Any) -> None:
+        """A service response: complete the future of its request (rclpy's ``_take_client``)."""
+        header, response = cli.handle.take_response(cli.srv_type.Response)
+        if header is None:
+            return
+        try:
+            future = cli.get_pending_request(header.request_id.sequence_number)
+        except KeyError:
+            return  # the request was cancelled
+        future._set_executor(self)
+        future.set_result(response)
+        self.callbacks += 1
+
+    def _call(self, callback: Callable[..., Any], *args: Any) -> None:
+        """Call a callback; a coroutine it returns becomes a task (stepped each wakeup)."""
+        self.callbacks += 1
+        result = callback(*args)
+        if result is not None and hasattr(result, 'send'):
+            self.create_task(result)
+
+    def _run_tasks(self) -> None:
+        """Step the pending tasks (coroutine callbacks, futures' done callbacks) once."""
+        if not self._tasks:
+            return
+        with self._tasks_lock:
+            tasks, self._tasks = self._tasks, []
+        pending = []
+        for entry in tasks:
+            task = entry[0]
+            if not task.done():
+                task()
+            if not task.done():
+                pending.append(entry)
+            else:
+                task.result()  # re-raises what the task raised
+        if pending:
+            with self._tasks_lock:
+                self._tasks[:0] = pending
