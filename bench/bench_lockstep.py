@@ -3,8 +3,9 @@
 Goals (issue 12): RTF >= 1.0 with recording and >= 2.0 without, on this 2-core machine.
 Runs the graph (plant, trajectory, controller with vdc_bsi) with and without the recorder,
 with each executor of ``vdc_common.realtime.EXECUTORS`` (``realtime.executor`` on every
-node), side by side in one run, and reports each process's CPU per simulated tick, which
-is what limits the rate.
+node), and with the loop composed in one process (``vdc_bringup.composed``: plant,
+trajectory and controller in one LeanExecutor, the ``plant`` column), side by side in one
+run, and reports each process's CPU per simulated tick, which is what limits the rate.
 """
 
 import re
@@ -24,13 +25,14 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[13]) + int(fields[14])) / 100.0
 
 
-def run(record: bool, executor: str, tmp: Path) -> tuple[float, dict[str, float]]:
+def run(record: bool, executor: str, tmp: Path,
+        composed: bool = False) -> tuple[float, dict[str, float]]:
     """One lock-step run: (RTF, CPU seconds per simulated second of each process)."""
-    label = f'{executor}_{"rec" if record else "norec"}'
+    label = f'{executor}_{"rec" if record else "norec"}{"_composed" if composed else ""}'
     bag = tmp / f'bag_{label}' if record else None
     logs = tmp / f'logs_{label}'
     g = graph.start_lockstep('vdc_bsi', DURATION, logs, bag,
-                             node_params={'realtime.executor': executor})
+                             node_params={'realtime.executor': executor}, composed=composed)
     plant_log = logs / 'plant.log'
     deadline = time.monotonic() + 60
     while 'graph ready' not in plant_log.read_text() and time.monotonic() < deadline:
@@ -59,6 +61,9 @@ def main() -> int:
             for record in (True, False):
                 rtf, cpu = run(record, executor, Path(tmp))
                 rows.append((executor, record, rtf, cpu))
+        for record in (True, False):
+            rtf, cpu = run(record, 'lean', Path(tmp), composed=True)
+            rows.append(('composed', record, rtf, cpu))
     print(f'lock-step graph, vdc_bsi, T = 1 ms, {DURATION:g} s simulated, 2 cores')
     print('  CPU per tick [ms] of each process (3 s inside the run)')
     names = ['plant', 'controller', 'trajectory', 'recorder']

@@ -26,5 +26,6 @@ setup(
     tests_require=['pytest'],
     entry_points={'console_scripts': [
         'demo = vdc_bringup.demo:main',
+        'lockstep_composed = vdc_bringup.composed:main',
     ]},
 )

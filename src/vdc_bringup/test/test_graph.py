@@ -54,6 +54,8 @@ def bags(tmp_path_factory):
         'second': run_graph(tmp, 'vdc_adaptive', 'second',
                             node_params={'realtime.executor': other}),
         'pid': run_graph(tmp, 'pid', 'pid'),
+        # plant, trajectory and controller in one process (vdc_bringup.composed)
+        'composed': run_graph(tmp, 'vdc_adaptive', 'composed', composed=True),
     }
 
 
@@ -78,11 +80,13 @@ def test_exactly_one_message_per_tick_on_every_topic(bags):
         assert clock == [k * 1_000_000 for k in range(TICKS)]
 
 
-def test_two_lock_step_runs_record_identical_messages(bags):
+@pytest.mark.parametrize('other', ['second', 'composed'])
+def test_two_lock_step_runs_record_identical_messages(bags, other):
+    """The other executor, or the loop composed in one process: the same bytes."""
     # Every data topic; /diagnostics is the nodes' once-a-second health report on the wall
     # clock, so its count depends on how long a run took.
     first = bagio.raw_messages(bags['first'])
-    second = bagio.raw_messages(bags['second'])
+    second = bagio.raw_messages(bags[other])
     assert len(first.pop('/diagnostics')) > 0
     second.pop('/diagnostics')
     assert first.keys() == second.keys()
@@ -129,6 +133,21 @@ def test_bad_parameter_stops_the_node_with_a_clear_message(tmp_path, node, overr
 
 NODE_NAMES = {'controller': 'vdc_controller', 'plant': 'hydraulic_plant_sim',
               'trajectory': 'trajectory_gen'}
+
+
+@pytest.mark.parametrize('override, words, name', [
+    ('law:=lqr', 'law', 'vdc_controller'),
+    ('sim.duration:=-1.0', 'sim.duration', 'hydraulic_plant_sim'),
+    ('mode:=realtime', 'mode must be lockstep', 'hydraulic_plant_sim'),
+])
+def test_the_composed_loop_refuses_a_bad_parameter_with_one_line(override, words, name):
+    """Each node of the composed process validates its own; real time is refused."""
+    cmd = graph.node_command('composed') + ['-p', override]
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    output = result.stdout + result.stderr
+    assert result.returncode == 2, output
+    assert f'[FATAL] [{name}]: invalid parameter' in output and words in output, output
+    assert 'Traceback' not in output, output
 
 
 def test_a_fatal_line_names_the_remapped_node():

@@ -54,6 +54,9 @@ NODES = {
     'replay': ('vdc_bags', 'replay', None),
     'bridge': ('vdc_hardware_bridge', 'hardware_bridge', 'bridge.yaml'),
     'emulator': ('vdc_hardware_bridge', 'rig_emulator', None),
+    # plant, trajectory and controller in one process (vdc_bringup.composed)
+    'composed': ('vdc_bringup', 'lockstep_composed',
+                 ('plant.yaml', 'trajectory.yaml', 'controller.yaml')),
 }
 
 
@@ -171,9 +174,11 @@ def node_command(node: str, params: dict[str, object] | None = None,
     common.yaml first the node file's ``law`` would beat ``-p law:=...``. ``realtime``
     adds ``config/realtime.yaml`` (the rig's SCHED_FIFO priorities) after them.
     """
-    package, exe, params_file = NODES[node]
+    package, exe, params_files = NODES[node]
     cmd = [str(executable(package, exe)), '--ros-args']
-    if params_file is not None:
+    if isinstance(params_files, str):
+        params_files = (params_files,)
+    for params_file in params_files or ():
         cmd += ['--params-file', str(config.CONFIG_DIR / params_file)]
     cmd += ['--params-file', str(config.CONFIG_DIR / config.COMMON_FILE)]
     if realtime:
@@ -389,10 +394,13 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
                    controller_params: dict[str, object] | None = None,
                    plant_params: dict[str, object] | None = None,
                    group: bool = False, namespace: str = '',
-                   node_params: dict[str, object] | None = None) -> Graph:
+                   node_params: dict[str, object] | None = None,
+                   composed: bool = False) -> Graph:
     """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode.
 
-    ``group``: the graph's processes in a process group of their own (``Graph``).
+    ``composed``: the plant, the trajectory and the controller in one process
+    (``vdc_bringup.composed``), kept under the name ``plant``: the process that ends the
+    run. ``group``: the graph's processes in a process group of their own (``Graph``).
     ``namespace``: every node in it, with the graph's own /clock (``namespace_arguments``),
     so that several graphs run at once. ``node_params``: parameters for every node, e.g.
     ``{'realtime.executor': 'events'}`` (``bench_lockstep``).
@@ -404,10 +412,17 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag), **every},
                                              use_sim_time=True, ros_args=ns), log_dir)
+    required = required_subscribers(bag is not None)
+    if composed:
+        graph.start('plant', node_command('composed', {
+            'law': law, 'mode': mode, 'sim.duration': float(duration),
+            'duration': float(duration), 'sim.required_subscribers': required,
+            'required_subscribers': required, **every, **(controller_params or {}),
+            **(plant_params or {})}, ros_args=ns), log_dir)
+        return graph
     graph.start('controller', node_command(
         'controller', {'law': law, 'mode': mode, **every, **(controller_params or {})},
         use_sim_time=True, ros_args=ns), log_dir)
-    required = required_subscribers(bag is not None)
     graph.start('trajectory', node_command('trajectory', {
         'mode': mode, 'duration': float(duration), 'required_subscribers': required, **every},
         use_sim_time=True, ros_args=ns), log_dir)

@@ -131,38 +131,61 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     supervisor that gives up first (``graph.Graph.stop``) appends gdb's native stacks of
     the hung process to its log.
     """
+    return run_nodes([factory], args)
+
+
+def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | None = None,
+              prepare: Callable[[list[Node]], None] | None = None) -> int:
+    """``run_node`` for several nodes in one process and one executor (composition).
+
+    The nodes are built in order; the first one's ``realtime`` settings (``realtime.*``)
+    apply to the process and pick the executor. ``prepare`` gets the built nodes before
+    the spin. Each node's ``close()`` runs at the end, in reverse order; the exit code is
+    the highest of the nodes' ``exit_code``.
+    """
     # A process that does not stop on SIGINT gets SIGUSR1 before SIGKILL (graph.Graph.stop):
     # every thread's stack then goes to stderr, so a hang leaves its cause in the log.
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     signals = ShutdownSignals()
     signals.install()  # before rclpy.init: rclpy's handlers chain to these
-    node: Node | None = None
+    nodes: list[Node] = []
     executor: Executor | None = None
+    argv = sys.argv if args is None else args
     # The node's name for lines printed before it exists (its class's NAME, remapped).
-    name = logger_name(str(getattr(factory, 'NAME', getattr(factory, '__name__', 'node'))),
-                       sys.argv if args is None else args)
+    names = [logger_name(str(getattr(f, 'NAME', getattr(f, '__name__', 'node'))), argv)
+             for f in factories]
     try:
         rclpy.init(args=args)
-        try:
-            node = factory()
-        except ValueError as exc:
-            print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr, flush=True)
-            return EXIT_BAD_PARAMETER
-        except OSError as exc:
-            print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
-            return EXIT_IO_ERROR
-        except Exception:
-            # Ctrl-C or SIGTERM while the node was being built: rclpy's handler shut the
-            # context down under the constructor (RCLError 'context is not valid') before
-            # ours could raise KeyboardInterrupt. That is a stop, not a fault.
-            if rclpy.ok():
-                raise
-            return 0
-        config = realtime_config(node)
-        apply_realtime(node, config)
+        for factory, name in zip(factories, names):
+            try:
+                nodes.append(factory())
+            except ValueError as exc:
+                print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr,
+                      flush=True)
+                return EXIT_BAD_PARAMETER
+            except OSError as exc:
+                print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
+                return EXIT_IO_ERROR
+            except Exception:
+                # Ctrl-C or SIGTERM while the node was being built: rclpy's handler shut
+                # the context down under the constructor (RCLError 'context is not valid')
+                # before ours could raise KeyboardInterrupt. That is a stop, not a fault.
+                if rclpy.ok():
+                    raise
+                return 0
+        if prepare is not None:
+            try:
+                prepare(nodes)
+            except ValueError as exc:
+                print(f'[FATAL] [{names[0]}]: invalid parameter: {exc}', file=sys.stderr,
+                      flush=True)
+                return EXIT_BAD_PARAMETER
+        config = realtime_config(nodes[0])
+        apply_realtime(nodes[0], config)
         kind = config.executor
         executor = make_executor(kind)
-        executor.add_node(node)
+        for node in nodes:
+            executor.add_node(node)
         signals.spinning = True
         try:
             spin(executor, kind)
@@ -181,17 +204,23 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
             # down) leaves the executor's wait generator suspended with the node's handles
             # in use; destroy_node() would then wait for them forever. This drops it.
             executor.shutdown(timeout_sec=0.0)
-        watchdog = None
-        if node is not None:
+        for node in reversed(nodes):
             close = getattr(node, 'close', None)
             if callable(close):
                 close()
-            watchdog = arm_teardown_watchdog(name, int(getattr(node, 'exit_code', 0) or 0))
+        code = exit_code(nodes)
+        watchdog = arm_teardown_watchdog(names[0], code) if nodes else None
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
         if watchdog is not None:
             watchdog.cancel()
-    return int(getattr(node, 'exit_code', 0) or 0)
+    return exit_code(nodes)
+
+
+def exit_code(nodes: Sequence[Node]) -> int:
+    """The highest ``exit_code`` the nodes report (0 if none)."""
+    return max((int(getattr(node, 'exit_code', 0) or 0) for node in nodes), default=0)
 
 
 def arm_teardown_watchdog(name: str, code: int) -> exit_watchdog.ExitWatchdog | None:
