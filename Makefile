@@ -75,6 +75,7 @@ bench: ros
 	$(RUN) bench/bench_offline.py
 	$(RUN) bench/bench_integrator.py
 	$(RUN) bench/bench_analysis.py
+	tools/rosenv $(PY) bench/bench_pingpong.py
 	tools/rosenv $(PY) bench/bench_lockstep.py
 	tools/rosenv $(PY) bench/bench_realtime.py
 	tools/rosenv $(PY) bench/bench_messages.py

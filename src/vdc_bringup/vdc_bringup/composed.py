@@ -7,7 +7,7 @@ messages between them take Fast DDS's intra-process path: no UDP send and receiv
 switch between processes on the critical path of a tick. Every topic is still published on
 DDS, so a recorder, ``ros2 topic echo`` or a second controller in another process sees
 the same graph as with separate processes, and the bags are byte-identical
-(``test_composed.py``).
+(``test_graph.py``).
 
 Lock-step only: the controller and the trajectory follow the plant's /clock
 (``use_sim_time`` true, set here on those two only), the plant keeps the steady clock. A
@@ -20,10 +20,12 @@ plant's ``realtime.*`` settings apply to the process.
 
 Run::
 
-    ros2 run vdc_bringup lockstep_composed --ros-args --params-file config/plant.yaml \\
-      --params-file config/trajectory.yaml --params-file config/controller.yaml \\
-      --params-file config/common.yaml -p law:=vdc_bsi -p sim.duration:=120.0 \\
+    ros2 run vdc_bringup lockstep_composed --ros-args --params-file config/plant.yaml
+      --params-file config/trajectory.yaml --params-file config/controller.yaml
+      --params-file config/common.yaml -p law:=vdc_bsi -p sim.duration:=120.0
       -p duration:=120.0
+
+(one line).
 """
 
 from __future__ import annotations

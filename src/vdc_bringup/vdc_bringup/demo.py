@@ -1,11 +1,16 @@
 """The main job: the thesis experiment on the node graph, recorded to bags, with a table.
 
 For each law (by default every law of ``vdc_controller.registry``) it brings up the plant
-simulator, trajectory generator, controller and recorder as separate processes in lock-step
-simulated time, runs the thesis sine for ``--duration`` seconds, shuts the graph down with
+simulator, trajectory generator, controller and recorder in lock-step simulated time, runs
+the thesis sine for ``--duration`` seconds, shuts the graph down with
 SIGINT (the bags are finalised) and then computes the comparison table from the recorded
 bags, not from memory. Writes ``<out>/<law>/`` (rosbag2: metadata.yaml + .mcap),
 ``<out>/summary.json`` (the offline experiment's keys) and ``<out>/results.md``.
+
+``--loop composed`` (the default) runs the plant, the trajectory and the controller in one
+process (``vdc_bringup.composed``; about 1.4x the rate: ``bench/bench_lockstep.py``),
+``--loop separate`` each in its own, as ``ros2 run`` starts them; the recorder is always a
+process of its own, and the bags of the two are byte-identical (``test_graph.py``).
 
 ``--target emulator`` runs the same experiment against the target emulator through the
 hardware bridge (``vdc_hardware_bridge``: UDP, raw counts and ADC codes, lock-step), in
@@ -47,10 +52,11 @@ def report_progress(law: str) -> Callable[[str], None]:
 
 
 def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2,
-            target: str = 'sim') -> Path:
+            target: str = 'sim', composed: bool = True) -> Path:
     """Run one law through the graph; return its bag directory.
 
     ``target``: ``sim`` (the simulator node) or ``emulator`` (bridge + target emulator).
+    ``composed``: with the simulator, plant, trajectory and controller in one process.
     """
     bag = out / law
     started = time.monotonic()
@@ -58,7 +64,7 @@ def run_law(law: str, duration: float, out: Path, min_rtf: float = 0.2,
         g = graph.start_bridge(law, duration, out / 'logs' / law, bag)
         driver = 'emulator'
     else:
-        g = graph.start_lockstep(law, duration, out / 'logs' / law, bag)
+        g = graph.start_lockstep(law, duration, out / 'logs' / law, bag, composed=composed)
         driver = 'plant'
     try:
         # Ends with the run, or at once with the node that failed (graph.exit_decision).
@@ -104,6 +110,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help='comma-separated laws (default: every registered law)')
     parser.add_argument('--target', choices=('sim', 'emulator'), default='sim',
                         help='simulator node, or the target emulator through the bridge')
+    parser.add_argument('--loop', choices=('composed', 'separate'), default='composed',
+                        help='with the simulator: plant, trajectory and controller in one '
+                        'process (composed) or one process each (separate)')
     args = parser.parse_args(argv)
     if not args.duration > 0.0:
         parser.error('--duration must be > 0')
@@ -117,7 +126,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     for law in laws:
         print(f'running {law} ...', file=sys.stderr, flush=True)
-        run_law(law, args.duration, out, target=args.target)
+        run_law(law, args.duration, out, target=args.target,
+                composed=args.loop == 'composed')
     summary = summarize_bags(out, laws)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     table = format_table(summary)

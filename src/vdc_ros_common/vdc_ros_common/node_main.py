@@ -156,7 +156,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
              for f in factories]
     try:
         rclpy.init(args=args)
-        for factory, name in zip(factories, names):
+        for factory, name in zip(factories, names, strict=True):
             try:
                 nodes.append(factory())
             except ValueError as exc:
