@@ -32,6 +32,24 @@ def context() -> Iterator[Context]:
     rclpy.try_shutdown(context=ctx)
 
 
+@pytest.fixture
+def spun(context):
+    """``spun(name)``: a node in a fresh LeanExecutor; both are torn down after the test."""
+    made: list[tuple[Node, LeanExecutor]] = []
+
+    def make(name: str) -> tuple[Node, LeanExecutor]:
+        node = Node(name, context=context)
+        executor = LeanExecutor(context=context)
+        executor.add_node(node)
+        made.append((node, executor))
+        return node, executor
+
+    yield make
+    for node, executor in made:
+        executor.shutdown(timeout_sec=0.0)
+        node.destroy_node()
+
+
 def spin_until(executor: LeanExecutor, done, timeout_s: float = 10.0) -> None:
     """spin_once until ``done()`` or the timeout (a failed assertion, not a hang)."""
     import time
@@ -42,10 +60,8 @@ def spin_until(executor: LeanExecutor, done, timeout_s: float = 10.0) -> None:
         executor.spin_once(timeout_sec=0.05)
 
 
-def test_timers_subscriptions_in_order_and_every_message(context):
-    node = Node('lean_pub_sub', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+def test_timers_subscriptions_in_order_and_every_message(context, spun):
+    node, executor = spun('lean_pub_sub')
     got: list[int] = []
     pub = node.create_publisher(Int64, 'lean_numbers', 100)
     node.create_subscription(Int64, 'lean_numbers', lambda m: got.append(m.data), 100)
@@ -62,15 +78,11 @@ def test_timers_subscriptions_in_order_and_every_message(context):
     spin_until(executor, lambda: len(got) == 200)
     assert got == list(range(200))
     assert executor.callbacks >= 200 + 40
-    executor.shutdown()
-    node.destroy_node()
 
 
-def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context):
+def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context, spun):
     """A timer created in a callback runs; one destroyed in its own callback runs no more."""
-    node = Node('lean_entities', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = spun('lean_entities')
     calls = {'once': 0, 'later': 0}
     timers = {}
 
@@ -85,8 +97,6 @@ def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context):
     timers['once'] = node.create_timer(0.001, once)
     spin_until(executor, lambda: calls['later'] >= 20)
     assert calls['once'] == 1
-    executor.shutdown()
-    node.destroy_node()
 
 
 def test_parameter_services_answer_a_real_client(context):
@@ -107,10 +117,8 @@ def test_parameter_services_answer_a_real_client(context):
     caller.destroy_node()
 
 
-def test_a_coroutine_callback_runs_as_a_task(context):
-    node = Node('lean_coroutine', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+def test_a_coroutine_callback_runs_as_a_task(context, spun):
+    node, executor = spun('lean_coroutine')
     done: list[bool] = []
 
     async def callback() -> None:
@@ -120,15 +128,11 @@ def test_a_coroutine_callback_runs_as_a_task(context):
     timer = node.create_timer(0.001, callback)
     spin_until(executor, lambda: bool(done))
     assert done == [True]
-    executor.shutdown()
-    node.destroy_node()
 
 
-def test_the_context_shutting_down_in_a_callback_ends_the_spin(context):
+def test_the_context_shutting_down_in_a_callback_ends_the_spin(context, spun):
     """``rclpy.try_shutdown`` in a callback (a bounded run's end) ends ``spin`` quietly."""
-    node = Node('lean_shutdown', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    node, executor = spun('lean_shutdown')
     ticks: list[int] = []
 
     def on_timer() -> None:
@@ -139,37 +143,28 @@ def test_the_context_shutting_down_in_a_callback_ends_the_spin(context):
     node.create_timer(0.001, on_timer)
     executor.spin()
     assert len(ticks) == 3
-    executor.shutdown(timeout_sec=0.0)
-    node.destroy_node()
 
 
-def test_the_context_shutting_down_during_the_wait_wakes_it(context):
+def test_the_context_shutting_down_during_the_wait_wakes_it(context, spun):
     """Ctrl-C's handler shuts the context down from outside: the wait ends at once."""
     import threading
     import time
 
-    node = Node('lean_wait', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    _, executor = spun('lean_wait')
     threading.Timer(0.2, rclpy.try_shutdown, kwargs={'context': context}).start()
     start = time.monotonic()
     with pytest.raises(ExternalShutdownException):
         while time.monotonic() - start < 10.0:  # (a wakeup by add_node comes first)
             executor.spin_once(timeout_sec=5.0)
     assert time.monotonic() - start < 2.0
-    executor.shutdown(timeout_sec=0.0)
-    node.destroy_node()
 
 
-def test_shutdown_from_another_thread_ends_the_spin(context):
+def test_shutdown_from_another_thread_ends_the_spin(context, spun):
     import threading
 
-    node = Node('lean_stop', context=context)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
+    _, executor = spun('lean_stop')
     thread = threading.Thread(target=executor.spin)
     thread.start()
-    executor.shutdown()
+    assert executor.shutdown(timeout_sec=5.0)
     thread.join(timeout=5.0)
     assert not thread.is_alive()
-    node.destroy_node()
