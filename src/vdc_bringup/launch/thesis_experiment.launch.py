@@ -10,7 +10,9 @@ Arguments: law (a name of ``vdc_controller.registry``), mode (lockstep | realtim
 the bridge alone, in front of the rig's I/O board), namespace, robot_state_publisher (true |
 false: run it, so that /tf follows joint_states for RViz and Foxglove; docs/node_graph.md),
 realtime (true | false: every node also gets ``config/realtime.yaml``, SCHED_FIFO by role,
-for a rig: docs/realtime.md).
+for a rig: docs/realtime.md), loop (separate | composed: with the lock-step simulator, the
+plant, trajectory and controller in one process, ``vdc_bringup.composed``; about 1.4x the
+rate, byte-identical bags: docs/node_graph.md).
 
 Parameter order, for every node: its own file, then ``config/common.yaml`` (the graph-wide
 ``mode`` and ``control_period``, under ``/**``), then the launch's values. launch_ros
@@ -64,6 +66,7 @@ from launch_ros.substitutions import FindPackagePrefix
 from vdc_bringup.graph import (
     clock_topic,
     exit_decision,
+    launch_composed,
     launch_realtime_file,
     launch_required_subscribers,
     run_process,
@@ -112,9 +115,33 @@ def ends_the_graph(action: ExecuteProcess, name: str) -> list[ExecuteProcess
     return [action, RegisterEventHandler(OnProcessExit(target_action=action, on_exit=on_exit))]
 
 
+def composed(context: LaunchContext) -> bool:
+    """``loop:=composed`` (checked against ``mode`` and ``target``: ``launch_composed``)."""
+    return launch_composed(*(LaunchConfiguration(name).perform(context)
+                             for name in ('loop', 'mode', 'target')))
+
+
+def controller_nodes(context: LaunchContext, config: str
+                     ) -> list[Node | RegisterEventHandler]:
+    """The controller in a process of its own (none when the loop is composed)."""
+    if composed(context):
+        return []
+    mode = LaunchConfiguration('mode')
+    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
+    common = os.path.join(config, 'common.yaml')
+    realtime = RealtimeFile(config)
+    return ends_the_graph(Node(
+        package='vdc_controller', executable='vdc_controller', name='vdc_controller',
+        parameters=[os.path.join(config, 'controller.yaml'), common, realtime,
+                    {'law': LaunchConfiguration('law'), 'mode': mode},
+                    {'use_sim_time': lockstep}]), 'vdc_controller')
+
+
 def trajectory_nodes(context: LaunchContext, config: str
                      ) -> list[Node | RegisterEventHandler]:
     """The trajectory, following /clock once its reference has what ``record`` implies."""
+    if composed(context):
+        return []
     mode = LaunchConfiguration('mode')
     lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
     required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
@@ -129,13 +156,27 @@ def trajectory_nodes(context: LaunchContext, config: str
 
 
 def rig_nodes(context: LaunchContext, config: str) -> list[Node | RegisterEventHandler]:
-    """The plant or the bridge, waiting for the subscribers ``record`` implies."""
+    """The plant or the bridge, waiting for the subscribers ``record`` implies.
+
+    With ``loop:=composed``, the plant, trajectory and controller in one process. It has no
+    ``name``: launch_ros would remap every node of the process to it.
+    """
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
     target = LaunchConfiguration('target').perform(context)
     required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
     common = os.path.join(config, 'common.yaml')
     realtime = RealtimeFile(config)
+    if composed(context):
+        return ends_the_graph(Node(
+            package='vdc_bringup', executable='lockstep_composed',
+            parameters=[os.path.join(config, 'plant.yaml'),
+                        os.path.join(config, 'trajectory.yaml'),
+                        os.path.join(config, 'controller.yaml'), common, realtime,
+                        {'law': LaunchConfiguration('law'), 'mode': mode,
+                         'sim.duration': duration, 'duration': duration,
+                         'sim.required_subscribers': required,
+                         'required_subscribers': required}]), 'hydraulic_plant_sim')
     if target == 'sim':
         return ends_the_graph(Node(
             package='hydraulic_plant_sim', executable='plant_sim', name='hydraulic_plant_sim',
@@ -153,7 +194,6 @@ def generate_launch_description() -> LaunchDescription:
     """Plant or bridge (+ emulator), trajectory, controller and recorder."""
     config = os.path.join(get_package_share_directory('vdc_bringup'), 'config')
     common = os.path.join(config, 'common.yaml')
-    law = LaunchConfiguration('law')
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
     lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
@@ -181,6 +221,9 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('realtime', default_value='false',
                               description='true | false: config/realtime.yaml for every node '
                                           '(SCHED_FIFO by role; a rig run)'),
+        DeclareLaunchArgument('loop', default_value='separate',
+                              description='separate | composed: plant, trajectory and '
+                                          'controller in one process (lock-step, sim)'),
     ]
     nodes = GroupAction([
         OpaqueFunction(function=namespace_actions),
@@ -188,10 +231,7 @@ def generate_launch_description() -> LaunchDescription:
             package='vdc_bags', executable='recorder', name='recorder',
             parameters=[common, realtime, {'output': LaunchConfiguration('bag')}, sim_time],
             condition=IfCondition(LaunchConfiguration('record'))), 'recorder'),
-        *ends_the_graph(Node(
-            package='vdc_controller', executable='vdc_controller', name='vdc_controller',
-            parameters=[os.path.join(config, 'controller.yaml'), common, realtime,
-                        {'law': law, 'mode': mode}, sim_time]), 'vdc_controller'),
+        OpaqueFunction(function=controller_nodes, kwargs={'config': config}),
         OpaqueFunction(function=trajectory_nodes, kwargs={'config': config}),
         OpaqueFunction(function=rig_nodes, kwargs={'config': config}),
         *ends_the_graph(ExecuteProcess(

@@ -41,6 +41,34 @@ def test_a_bad_record_argument_is_named():
         graph.launch_required_subscribers('maybe')
 
 
+@pytest.mark.parametrize('loop, mode, target, composed', [
+    ('separate', 'lockstep', 'sim', False), ('separate', 'realtime', 'hardware', False),
+    ('composed', 'lockstep', 'sim', True), (' composed ', 'lockstep', 'sim', True)])
+def test_the_loop_argument_composes_only_the_lock_step_simulator(loop, mode, target,
+                                                                composed):
+    assert graph.launch_composed(loop, mode, target) is composed
+
+
+@pytest.mark.parametrize('loop, mode, target, words', [
+    ('one', 'lockstep', 'sim', "loop:='one': must be one of separate, composed"),
+    ('composed', 'realtime', 'sim', 'needs mode:=lockstep and target:=sim'),
+    ('composed', 'lockstep', 'emulator', 'needs mode:=lockstep and target:=sim')])
+def test_a_bad_loop_argument_is_named(loop, mode, target, words):
+    with pytest.raises(ValueError, match=words):
+        graph.launch_composed(loop, mode, target)
+
+
+def test_the_launch_file_asks_every_loop_node_whether_it_is_composed():
+    """Controller and trajectory give way to the composed process, which has no name."""
+    tree = launch_tree()
+    for name in ('controller_nodes', 'trajectory_nodes', 'rig_nodes'):
+        assert 'composed(context)' in ast.unparse(function(tree, name)), name
+    loop = next(n for n in calls(tree, 'Node') if package(n) == 'vdc_bringup')
+    assert 'name' not in {k.arg for k in loop.keywords}
+    assert "'lockstep_composed'" in ast.unparse(loop)
+    assert 'launch_composed' in ast.unparse(function(tree, 'composed'))
+
+
 def launch_tree() -> ast.Module:
     return ast.parse(LAUNCH.read_text(), filename=str(LAUNCH))
 
@@ -66,7 +94,7 @@ def test_launch_file_derives_required_subscribers_from_record():
         assert isinstance(arg, ast.Call) and arg.func.attr == 'perform'
         assert arg.func.value.args[0].value == 'record'
     assert {ast.unparse(c.keywords[0].value) for c in calls(tree, 'OpaqueFunction')} >= {
-        'trajectory_nodes', 'rig_nodes'}
+        'controller_nodes', 'trajectory_nodes', 'rig_nodes'}
     for name in ('trajectory_nodes', 'rig_nodes'):
         assert "'required_subscribers'" in ast.unparse(function(tree, name))
     assert "'encoder=2'" not in source and "'/clock=5'" not in source  # nothing hard-coded
@@ -93,7 +121,7 @@ def package(node: ast.Call) -> str:
 def test_every_launched_node_gets_common_yaml_after_its_file_and_before_its_values():
     # robot_state_publisher is not the suite's: it reads neither file.
     nodes = [n for n in calls(launch_tree(), 'Node') if package(n) != 'robot_state_publisher']
-    assert len(nodes) == 5  # recorder, controller, trajectory, plant, bridge
+    assert len(nodes) == 6  # recorder, controller, trajectory, plant, composed loop, bridge
     for node in nodes:
         kinds = parameter_order(node)
         assert kinds.count('common') == 1, ast.unparse(node)
@@ -236,18 +264,23 @@ def test_every_launched_process_has_an_exit_handler():
     tree = launch_tree()
     wrapped = calls(tree, 'ends_the_graph')
     processes = calls(tree, 'Node') + calls(tree, 'ExecuteProcess')
-    # recorder, controller, trajectory, plant, bridge, emulator, robot_state_publisher
-    assert len(processes) == 7
+    # recorder, controller, trajectory, plant, composed loop, bridge, emulator,
+    # robot_state_publisher
+    assert len(processes) == 8
     # Each process is created as the first argument of ends_the_graph, with its name.
     assert sorted(ast.unparse(c.args[0]) for c in wrapped) == sorted(
         ast.unparse(p) for p in processes)
     names = {c.args[1].value for c in wrapped}
     assert names == {'recorder', 'vdc_controller', 'trajectory_gen', 'hydraulic_plant_sim',
                      'hardware_bridge', 'rig_emulator', 'robot_state_publisher'}
-    # ... and that name is the node's own (or the emulator process's).
+    # ... and that name is the node's own (or the emulator process's); the composed loop,
+    # which has none (it would rename its three nodes), ends the run as the plant does.
     for call in wrapped:
         process = call.args[0]
-        name = next(k.value.value for k in process.keywords if k.arg == 'name')
+        keywords = {k.arg: k.value for k in process.keywords}
+        loop = ast.unparse(keywords.get('package', ast.Constant(''))) == "'vdc_bringup'"
+        name = (keywords['name'].value if 'name' in keywords
+                else 'hydraulic_plant_sim' if loop else None)
         assert name == call.args[1].value
     # The run processes are the ones graph.run_process names.
     assert set(graph.RUN_PROCESS.values()) <= names

@@ -371,6 +371,31 @@ def launch_bool(name: str, text: str) -> bool:
     raise ValueError(f'{name}:={text!r}: must be true or false')
 
 
+#: The launch file's ``loop`` argument: one process per node, or the loop in one.
+LOOPS = ('separate', 'composed')
+
+
+def launch_composed(loop: str, mode: str, target: str) -> bool:
+    """Whether the launch runs plant, trajectory and controller in one process.
+
+    ``loop:=composed`` (``vdc_bringup.composed``) needs the simulator in lock-step: a
+    bridge runs in front of a rig, and a real-time loop keeps one process per node.
+
+    Raises:
+        ValueError: naming the argument, for another ``loop`` or a composed loop that is not
+            the lock-step simulator.
+    """
+    value = loop.strip()
+    if value not in LOOPS:
+        raise ValueError(f'loop:={loop!r}: must be one of {", ".join(LOOPS)}')
+    if value == 'separate':
+        return False
+    if Mode.parse(mode) is not Mode.LOCKSTEP or target != 'sim':
+        raise ValueError(f'loop:=composed needs mode:=lockstep and target:=sim, got '
+                         f'mode:={mode} target:={target}')
+    return True
+
+
 def launch_realtime_file(realtime: str, config_dir: Path | str) -> str:
     """The parameter file the launch file gives every node after common.yaml.
 
