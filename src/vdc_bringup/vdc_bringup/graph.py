@@ -438,23 +438,24 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
         graph.start('recorder', node_command('recorder', {'output': str(bag), **every},
                                              use_sim_time=True, ros_args=ns), log_dir)
     required = required_subscribers(bag is not None)
+    # Each node's own values; the composed process gets all three (its nodes each declare
+    # their own, and ignore the others').
+    own = {
+        'controller': {'law': law, 'mode': mode, **every, **(controller_params or {})},
+        'trajectory': {'mode': mode, 'duration': float(duration),
+                       'required_subscribers': required, **every},
+        'plant': {'mode': mode, 'sim.duration': float(duration),
+                  'sim.required_subscribers': required, **every, **(plant_params or {})},
+    }
     if composed:
-        graph.start('plant', node_command('composed', {
-            'law': law, 'mode': mode, 'sim.duration': float(duration),
-            'duration': float(duration), 'sim.required_subscribers': required,
-            'required_subscribers': required, **every, **(controller_params or {}),
-            **(plant_params or {})}, ros_args=ns), log_dir)
+        merged = {k: v for values in own.values() for k, v in values.items()}
+        merged.update({**(controller_params or {}), **(plant_params or {})})  # they win
+        graph.start('plant', node_command('composed', merged, ros_args=ns), log_dir)
         return graph
-    graph.start('controller', node_command(
-        'controller', {'law': law, 'mode': mode, **every, **(controller_params or {})},
-        use_sim_time=True, ros_args=ns), log_dir)
-    graph.start('trajectory', node_command('trajectory', {
-        'mode': mode, 'duration': float(duration), 'required_subscribers': required, **every},
-        use_sim_time=True, ros_args=ns), log_dir)
-    graph.start('plant', node_command('plant', {
-        'mode': mode, 'sim.duration': float(duration),
-        'sim.required_subscribers': required, **every, **(plant_params or {})}, ros_args=ns),
-        log_dir)
+    for name in ('controller', 'trajectory'):
+        graph.start(name, node_command(name, own[name], use_sim_time=True, ros_args=ns),
+                    log_dir)
+    graph.start('plant', node_command('plant', own['plant'], ros_args=ns), log_dir)
     return graph
 
 

@@ -43,6 +43,7 @@ from rclpy.executors import (
 )
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.waitable import NumberOfEntities
 
 _NS_PER_S = 1_000_000_000
 
@@ -64,33 +65,30 @@ class _Entities:
             self.guards.extend(node.guards)
             self.clients.extend(node.clients)
             self.services.extend(node.services)
-        self.executor_guards = [g for g in guards if g is not None]
-        counts = [len(self.subscriptions), len(self.guards) + len(self.executor_guards),
-                  len(self.timers), len(self.clients), len(self.services), 0]
+        executor_guards = [g for g in guards if g is not None]
+        count = NumberOfEntities(len(self.subscriptions),
+                                 len(self.guards) + len(executor_guards), len(self.timers),
+                                 len(self.clients), len(self.services))
         for waitable in self.waitables:
-            n = waitable.get_num_entities()
-            counts = [counts[0] + n.num_subscriptions, counts[1] + n.num_guard_conditions,
-                      counts[2] + n.num_timers, counts[3] + n.num_clients,
-                      counts[4] + n.num_services, counts[5] + n.num_events]
-        self.wait_set = _rclpy.WaitSet(*counts, context.handle)
+            count += waitable.get_num_entities()
+        ws = self.wait_set = _rclpy.WaitSet(
+            count.num_subscriptions, count.num_guard_conditions, count.num_timers,
+            count.num_clients, count.num_services, count.num_events, context.handle)
+        # What fill() adds on every wakeup: each adder with its handles, taken once here.
+        self.adders = [(add, [e.handle for e in entities]) for add, entities in (
+            (ws.add_subscription, self.subscriptions),
+            (ws.add_guard_condition, self.guards + executor_guards),
+            (ws.add_timer, self.timers), (ws.add_client, self.clients),
+            (ws.add_service, self.services))]
         self.signature = signature(nodes, guards)
 
     def fill(self) -> None:
         """Put every entity into the (cleared) wait set."""
         ws = self.wait_set
         ws.clear_entities()
-        for sub in self.subscriptions:
-            ws.add_subscription(sub.handle)
-        for gc in self.guards:
-            ws.add_guard_condition(gc.handle)
-        for gc in self.executor_guards:
-            ws.add_guard_condition(gc.handle)
-        for tmr in self.timers:
-            ws.add_timer(tmr.handle)
-        for cli in self.clients:
-            ws.add_client(cli.handle)
-        for srv in self.services:
-            ws.add_service(srv.handle)
+        for add, handles in self.adders:
+            for handle in handles:
+                add(handle)
         for waitable in self.waitables:
             waitable.add_to_wait_set(ws)
 
