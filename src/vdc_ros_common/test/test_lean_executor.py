@@ -117,6 +117,68 @@ def test_parameter_services_answer_a_real_client(context):
     caller.destroy_node()
 
 
+@pytest.mark.parametrize('event_period', [0.0, 0.1])
+def test_qos_events_reach_their_callback_with_nothing_else_to_wake_the_wait(context,
+                                                                           event_period):
+    """An incompatible QoS (best-effort publisher, reliable subscription) is reported."""
+    import threading
+
+    from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    node = Node('lean_events', context=context)
+    executor = LeanExecutor(context=context, event_period=event_period)
+    executor.add_node(node)
+    seen: list[str] = []
+    node.create_publisher(
+        Int64, 'lean_qos', QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT),
+        event_callbacks=PublisherEventCallbacks(
+            incompatible_qos=lambda event: seen.append('publisher')))
+    node.create_subscription(
+        Int64, 'lean_qos', lambda m: None,
+        QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE),
+        event_callbacks=SubscriptionEventCallbacks(
+            incompatible_qos=lambda event: seen.append('subscription')))
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        import time
+
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and len(set(seen)) < 2:
+            time.sleep(0.01)
+        assert set(seen) == {'publisher', 'subscription'}
+    finally:
+        executor.shutdown()
+        spinner.join(timeout=5.0)
+        node.destroy_node()
+    assert not spinner.is_alive()
+
+
+def test_a_wait_between_event_polls_ends_at_the_next_poll(context):
+    """Between polls the events are not in the wait set: an endless wait must end at the poll.
+
+    Otherwise an event arriving while nothing else wakes the node would never be seen.
+    """
+    import threading
+    import time
+
+    node = Node('lean_poll', context=context)
+    node.create_publisher(Int64, 'lean_poll', 1)  # with rclpy's default event handlers
+    executor = LeanExecutor(context=context, event_period=0.3)
+    executor.add_node(node)
+    executor.spin_once(timeout_sec=0.0)  # polls the events; the next poll is 0.3 s on
+    began = time.monotonic()
+    waiter = threading.Thread(target=executor.spin_once, daemon=True)  # timeout: none
+    waiter.start()
+    waiter.join(timeout=5.0)
+    took = time.monotonic() - began
+    executor.shutdown(timeout_sec=0.0 if waiter.is_alive() else None)
+    node.destroy_node()
+    assert not waiter.is_alive(), 'spin_once() did not wake for the event poll'
+    assert 0.2 < took < 2.0
+
+
 def test_a_coroutine_callback_runs_as_a_task(context, spun):
     node, executor = spun('lean_coroutine')
     done: list[bool] = []

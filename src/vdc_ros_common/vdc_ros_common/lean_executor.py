@@ -10,6 +10,16 @@ entities change) and calls the callbacks directly, in rclpy's order: waitables, 
 node timers, subscriptions, guard conditions, clients, services; one take per ready entity
 per wakeup, as rclpy does.
 
+**QoS events are polled**, every ``event_period`` (0.1 s) instead of on every wakeup. rclpy
+gives each publisher and subscription event handlers (incompatible QoS, incompatible
+type), each a Python waitable that ``add_to_wait_set`` and ``is_ready`` visit on every
+wakeup: in the composed lock-step loop (about 40 handlers, several wakeups a tick) that
+was 4 % of the process's CPU (``bench/bench_lockstep.py``). An event is a status that
+stays set until it is taken, so polling loses none, it delays its callback (a warning in
+the log) by at most ``event_period``. Between polls the wait is capped at the next poll,
+so a node with nothing else to wait for still sees its events. ``event_period=0`` visits
+them on every wakeup, as rclpy does.
+
 What it does not do, and where that matters:
 
 * **Callback groups** are not consulted: one thread runs every callback, so a mutually
@@ -31,10 +41,12 @@ wait and ends ``spin`` with ``ExternalShutdownException``; ``shutdown()`` ends i
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
 from rclpy.context import Context
+from rclpy.event_handler import EventHandler
 from rclpy.executors import (
     Executor,
     ExternalShutdownException,
@@ -46,6 +58,8 @@ from rclpy.node import Node
 from rclpy.waitable import NumberOfEntities
 
 _NS_PER_S = 1_000_000_000
+#: How often the QoS event handlers are put into the wait set and checked [s].
+EVENT_PERIOD = 0.1
 
 
 class _Entities:
@@ -81,16 +95,25 @@ class _Entities:
             (ws.add_timer, self.timers), (ws.add_client, self.clients),
             (ws.add_service, self.services))]
         self.signature = signature(nodes, guards)
+        #: The waitables without the QoS event handlers (visited between event polls).
+        self.no_events = [w for w in self.waitables if not isinstance(w, EventHandler)]
+        self.has_events = len(self.no_events) != len(self.waitables)
 
-    def fill(self) -> None:
-        """Put every entity into the (cleared) wait set."""
+    def fill(self, events: bool) -> list[Any]:
+        """Put every entity into the (cleared) wait set; the event handlers if ``events``.
+
+        Returns:
+            the waitables put in, in the nodes' order.
+        """
         ws = self.wait_set
         ws.clear_entities()
         for add, handles in self.adders:
             for handle in handles:
                 add(handle)
-        for waitable in self.waitables:
+        waitables = self.waitables if events else self.no_events
+        for waitable in waitables:
             waitable.add_to_wait_set(ws)
+        return waitables
 
 
 def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
@@ -112,8 +135,18 @@ def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
 class LeanExecutor(Executor):
     """Single-threaded executor with a cached wait set and direct callback calls."""
 
-    def __init__(self, *, context: Context | None = None) -> None:
+    def __init__(self, *, context: Context | None = None,
+                 event_period: float = EVENT_PERIOD) -> None:
+        """Build the executor.
+
+        Args:
+            context: rclpy's (the default context if None).
+            event_period: how often the QoS event handlers are checked [s]; 0: on every
+                wakeup.
+        """
         super().__init__(context=context)
+        self.event_period = event_period
+        self._events_due = 0.0  # [s, monotonic] the next QoS event poll
         self._entities: _Entities | None = None
         self._rebuild = True  # wake(): a node created an entity
         # Held while a wakeup runs: shutdown() from another thread destroys the guards only
@@ -195,17 +228,24 @@ class LeanExecutor(Executor):
             raise ShutdownException()
         self._run_tasks()
         entities = self._snapshot()
-        entities.fill()
+        now = time.monotonic()
+        poll = now >= self._events_due
+        if poll:
+            self._events_due = now + self.event_period
+        waitables = entities.fill(poll)
         ws = entities.wait_set
         timeout_ns = -1 if timeout_sec is None or timeout_sec < 0 else int(
             timeout_sec * _NS_PER_S)
+        if not poll and entities.has_events:  # wake for the next poll at the latest
+            due = max(0, int((self._events_due - now) * _NS_PER_S))
+            timeout_ns = due if timeout_ns < 0 else min(timeout_ns, due)
         ws.wait(timeout_ns)
         if self._is_shutdown:
             raise ShutdownException()
         if not self._context.ok():
             raise ExternalShutdownException()
         self.wakeups += 1
-        for waitable in entities.waitables:
+        for waitable in waitables:
             if waitable.is_ready(ws):
                 for future in waitable._futures:
                     future._set_executor(self)
