@@ -22,7 +22,9 @@ declared through ``vdc_ros_common.params.declare_common``):
   again, the same messages (``start_gate.Resend``); an answer to a tick already answered
   is ignored and counted. ``run_start`` (latched) announces the run's first stamp: 0.
 * ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
-  command held and publishes the samples. A command older than ``sim.command_timeout``
+  command held and publishes the samples. It starts once the controller and
+  ``sim.required_subscribers`` (without the /clock entries) have been there for 0.5 s, so
+  that a recorder started first has every sample. A command older than ``sim.command_timeout``
   counts as 0 V (the valve's dead-man). ``run_start`` announces the first sample's stamp.
   ``sim.duration`` is wall time from the first sample (a loaded machine delivers fewer
   ticks in it, not a longer run). The dead-man's log line is throttled to one a second,
@@ -76,7 +78,7 @@ from vdc_ros_common.params import (
     validate_changes,
 )
 from vdc_ros_common.robot_state import JOINT_STATES, RobotState
-from vdc_ros_common.start import RUN_START, RUN_START_QOS, NodeGraph, lockstep_gate
+from vdc_ros_common.start import RUN_START, RUN_START_QOS, NodeGraph, start_gate
 from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 
 #: Default of ``sim.initial_angle`` [rad]: thesis (4.9), the sine starts at its 12 deg bias.
@@ -95,8 +97,8 @@ SIM_DESCRIPTIONS = {
     'sim.duration': 'simulated time to run, 0 = until stopped [s]',
     'sim.initial_angle': 'shaft angle at rest at t = 0 [rad]',
     'sim.command_timeout': 'real-time dead-man: older commands count as 0 V [s]',
-    'sim.required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0 '
-                                '[topic=count]',
+    'sim.required_subscribers': 'topic=count pairs to wait for before the first tick '
+                                '(real time: /clock entries do not apply) [topic=count]',
     'spool_dynamics': 'second-order spool model on (false: the spool follows at once) [-]',
 }
 #: Valid ranges of the parameters (``RangedParameters``): the node's own and PlantParams'.
@@ -169,22 +171,20 @@ class PlantSimNode(RangedParameters, Node):
         self.run_start_pub = self.create_publisher(Time, RUN_START, RUN_START_QOS)
         self.run_started = False
         self.last_tick_wall: float | None = None
+        own = {topics.ENCODER: self.encoder_pub, topics.PRESSURES: self.pressure_pub,
+               JOINT_STATES: self.robot_state.pub}
+        steady = RosClock(clock_type=ClockType.STEADY_TIME)
+        self.started = False
+        self.gate = start_gate(self.mode, self.required)
         if self.mode is Mode.LOCKSTEP:
             self.clock_pub = self.create_publisher(Clock, '/clock', topics.DATA_QOS)
-            self.started = False
-            self.gate = lockstep_gate(self.required)
-            self.graph_view = NodeGraph(
-                self, {topics.ENCODER: self.encoder_pub, topics.PRESSURES: self.pressure_pub,
-                       '/clock': self.clock_pub, JOINT_STATES: self.robot_state.pub},
-            {topics.VALVE_COMMAND: self.command_sub})
+            own['/clock'] = self.clock_pub
             self.resend = Resend()
             self.duplicates = 0  # answers to a tick already answered (after a re-send)
             self.tick_msgs: tuple[Clock, Encoder, ChamberPressures] | None = None
-            steady = RosClock(clock_type=ClockType.STEADY_TIME)
-            self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
             self.create_timer(0.1, self.on_resend_check, clock=steady)
-        else:
-            self.create_timer(self.period, self.on_realtime_tick)
+        self.graph_view = NodeGraph(self, own, {topics.VALVE_COMMAND: self.command_sub})
+        self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
         self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360')
         self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         validate_changes(self, self.values, self.apply_parameters)
@@ -204,9 +204,11 @@ class PlantSimNode(RangedParameters, Node):
         return self.guard.deadman
 
     def on_start_check(self) -> None:
-        """Start tick 0 once controller, trajectory and required subscribers stayed 0.5 s.
+        """Start once the graph stayed ready for 0.5 s (``start_gate``).
 
-        Until then, once a second, the log says what the graph still lacks.
+        Lock-step: controller, trajectory and the required subscribers; tick 0 goes out.
+        Real time: the controller and the required subscribers (no /clock); the 1 kHz
+        timer starts. Until then, once a second, the log says what the graph still lacks.
         """
         now = time.monotonic()
         if not self.gate.check(self.graph_view, now):
@@ -216,6 +218,10 @@ class PlantSimNode(RangedParameters, Node):
             return
         self.start_timer.cancel()
         self.started = True
+        if self.mode is Mode.REALTIME:
+            self.get_logger().info('graph ready, starting the real-time loop')
+            self.create_timer(self.period, self.on_realtime_tick)
+            return
         self.get_logger().info('graph ready, starting lock-step run')
         self.announce_start(0)
         self.publish_tick()

@@ -2,7 +2,8 @@
 
 Like ``ros2 bag record -a -s mcap``: it polls the graph every ``discovery_period`` seconds,
 subscribes (serialized, no deserialisation) to each new topic that matches ``include`` (by
-default every topic of its own namespace, ``namespace_pattern``) and not ``exclude``, and
+default every topic of its own namespace, ``namespace_pattern``) and not ``exclude``, once
+it has a publisher (whose QoS it then follows, ``qos_for``), and
 writes the raw CDR bytes with rosbags' writer. The subscriptions sit on a second node that
 no executor spins, and every ``POLL_PERIOD`` one timer callback takes all that is ready on
 each (``poll``): one Python wakeup per poll instead of one executor callback per message.
@@ -44,6 +45,7 @@ from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.topic_endpoint_info import TopicEndpointInfo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -131,6 +133,25 @@ def msg_definition(msgtype: str) -> str:
     return path.read_text()
 
 
+
+def qos_for(publishers: list[TopicEndpointInfo]) -> QoSProfile:
+    """The recording QoS for a topic's ``publishers`` (at least one), as ``ros2 bag`` picks it.
+
+    Reliable unless a publisher offers only best effort (a reliable subscription would not
+    match it: the real-time loop's topics). Transient local when every publisher is (a
+    latched topic such as ``run_start``): the bag then holds its message whenever the
+    recorder joined.
+    """
+    best_effort = any(p.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+                      for p in publishers)
+    latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                  for p in publishers)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH,
+                      reliability=ReliabilityPolicy.BEST_EFFORT if best_effort
+                      else ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                      else DurabilityPolicy.VOLATILE)
+
 class RecorderNode(RangedParameters, Node):
     """Records all topics, discovered as they appear."""
 
@@ -200,6 +221,11 @@ class RecorderNode(RangedParameters, Node):
             if not self.include.search(topic) or (self.exclude and self.exclude.search(topic)):
                 self.skipped.add(topic)
                 continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                # Seen through a subscription only: what QoS the publishers will offer is not
+                # known yet (a reliable subscription would not match a best-effort one).
+                continue
             msgtype = types[0]
             try:
                 self.ensure_type(msgtype)
@@ -217,8 +243,8 @@ class RecorderNode(RangedParameters, Node):
             self.stats[topic] = TopicStats(rate=rate_for(topic, self.rates),
                                            start=self.run_start)
             # On the reader node, which no executor spins: ``take`` drains it (``poll``).
-            sub = self.readers.create_subscription(cls, topic, _unused, self.qos_for(topic),
-                                                   raw=True)
+            sub = self.readers.create_subscription(cls, topic, _unused,
+                                                   qos_for(publishers), raw=True)
             self.takers.append((sub, self.writer_for(topic)))
             self.get_logger().info(f'recording {topic} [{msgtype}]')
 
@@ -228,24 +254,6 @@ class RecorderNode(RangedParameters, Node):
             return
         types = get_types_from_msg(msg_definition(msgtype), msgtype)
         self.typestore.register(types)
-
-    def qos_for(self, topic: str) -> QoSProfile:
-        """Reliable unless a publisher offers only best effort (it would not match).
-
-        Transient local when every publisher is (a latched topic such as ``run_start``): the
-        bag then holds its message whenever the recorder joined.
-        """
-        reliability = ReliabilityPolicy.RELIABLE
-        infos = self.get_publishers_info_by_topic(topic)
-        for info in infos:
-            if info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT:
-                reliability = ReliabilityPolicy.BEST_EFFORT
-        latched = bool(infos) and all(
-            i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=HISTORY_DEPTH,
-                          reliability=reliability,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
-                          else DurabilityPolicy.VOLATILE)
 
     def on_run_start(self, msg: Time) -> None:
         """The run's first stamp: expected counts start there, late topics are named."""

@@ -276,10 +276,12 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     assert -5.0 < np.degrees(log['theta']).min() and np.degrees(log['theta']).max() < 35.0
     # sim.duration is wall time in real time (issue 13, 12): from the first sample (its
     # stamp is run_start, latched) to the last, the plant's wall clock spans 6 s, however
-    # many ticks the machine's load allowed. (The recorder itself may join after the first
-    # samples: it counts those as missing_at_start.)
+    # many ticks the machine's load allowed.
     report = yaml.safe_load((bag / 'recording_report.yaml').read_text())['topics']
     first = report['/encoder']['run_start']
+    # The plant's start gate waited for the recorder (issue 12): it has the first sample.
+    for topic in ('/encoder', '/pressures', '/joint_states'):
+        assert report[topic]['missing_at_start'] == 0, (topic, report[topic])
     stamps = np.array([bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'encoder')])
     span = (stamps[-1] - first) * 1e-9
     longest_gap = np.max(np.diff(stamps)) * 1e-9  # the last tick may come this late

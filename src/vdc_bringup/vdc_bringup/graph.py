@@ -483,9 +483,11 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
     if bag is not None:
         graph.start('recorder', command('recorder', {'output': str(bag)}), log_dir)
     graph.start('controller', command('controller', {'law': law, 'mode': mode}), log_dir)
-    time.sleep(2.0)  # discovery: the recorder and controller subscribe before samples flow
-    graph.start('plant', command('plant', {'mode': mode, 'sim.duration': float(duration)}),
-                log_dir)
+    # The plant's first sample waits for the controller and, with a bag, the recorder's
+    # subscriptions (its start gate): the bag has every sample from the first on.
+    graph.start('plant', command('plant', {
+        'mode': mode, 'sim.duration': float(duration),
+        'sim.required_subscribers': required_subscribers(bag is not None)}), log_dir)
     time.sleep(2.0)  # the plant holds 0 V at rest while it loads; the reference starts after
     graph.start('trajectory', command('trajectory', {'mode': mode}), log_dir)
     return graph

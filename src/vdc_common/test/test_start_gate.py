@@ -1,10 +1,16 @@
-"""The lock-step start gate: open once the condition held for ``hold`` seconds in a row."""
+"""The start gate: open once the condition held for ``hold`` seconds in a row."""
 
 import math
 
 import pytest
 
-from vdc_common.start_gate import LOCKSTEP_ROLES, Resend, StartGate
+from vdc_common.start_gate import (
+    LOCKSTEP_ROLES,
+    REALTIME_ROLES,
+    Resend,
+    StartGate,
+    realtime_required,
+)
 
 
 def test_opens_only_after_the_condition_held_for_the_hold_time():
@@ -125,6 +131,25 @@ def test_the_gate_opens_after_the_graph_held_complete():
     assert not gate.check(complete_graph(), 1.3)
     assert gate.check(complete_graph(), 1.8) and gate.opened
     assert gate.check(FakeGraph(), 2.0)  # open stays open
+
+
+# ------------------------------------------------ real time (issue 12: every sample in the bag)
+def test_real_time_waits_for_the_counts_without_clock():
+    required = {'encoder': 2, 'pressures': 2, 'controller_status': 1, '/clock': 5}
+    assert realtime_required(required) == {'encoder': 2, 'pressures': 2,
+                                           'controller_status': 1}
+    assert realtime_required({'/arm1/clock': 3, 'clock_drift': 1}) == {'clock_drift': 1}
+
+
+def test_real_time_needs_the_controller_and_the_recorder_not_the_trajectory():
+    gate = StartGate(0.5, roles=REALTIME_ROLES, required={'encoder': 2})
+    no_trajectory = complete_graph(pubs={'valve_command': ['/ctl']}, subs={
+        'encoder': ['/rec', '/ctl'], 'pressures': ['/ctl'], 'reference': ['/ctl']})
+    assert gate.missing(no_trajectory) == []
+    assert gate.missing(complete_graph(counts={'encoder': 1})) == [
+        'encoder: 1 of 2 subscribers']  # the recorder is not subscribed yet
+    assert gate.missing(FakeGraph(counts={'encoder': 2})) == [
+        'controller (valve_command publisher)']
 
 
 def test_the_waiting_report_comes_once_a_second():

@@ -13,8 +13,8 @@ per wakeup, as rclpy does.
 **QoS events are polled**, every ``event_period`` (0.1 s) instead of on every wakeup. rclpy
 gives each publisher and subscription event handlers (incompatible QoS, incompatible
 type), each a Python waitable that ``add_to_wait_set`` and ``is_ready`` visit on every
-wakeup: in the composed lock-step loop (about 40 handlers, several wakeups a tick) that
-was 4 % of the process's CPU (``bench/bench_lockstep.py``). An event is a status that
+wakeup. Polling them instead cut the composed lock-step loop's CPU per tick from 0.43 to
+0.31 ms (``bench/bench_lockstep.py``, back to back on one machine). An event is a status that
 stays set until it is taken, so polling loses none, it delays its callback (a warning in
 the log) by at most ``event_period``. Between polls the wait is capped at the next poll,
 so a node with nothing else to wait for still sees its events. ``event_period=0`` visits

@@ -19,7 +19,8 @@ from typing import Any
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from vdc_common.start_gate import LOCKSTEP_ROLES, StartGate
+from vdc_common.modes import Mode
+from vdc_common.start_gate import LOCKSTEP_ROLES, REALTIME_ROLES, StartGate, realtime_required
 
 RUN_START = 'run_start'
 RUN_START_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -73,3 +74,14 @@ class NodeGraph:
 def lockstep_gate(required: Mapping[str, int]) -> StartGate:
     """The start gate of a lock-step run: controller, trajectory and ``required``."""
     return StartGate(roles=LOCKSTEP_ROLES, required=required)
+
+
+def start_gate(mode: Mode, required: Mapping[str, int]) -> StartGate:
+    """The start gate of a run in ``mode``.
+
+    Lock-step: ``lockstep_gate``. Real time: the controller and ``required`` without
+    /clock (``vdc_common.start_gate.realtime_required``).
+    """
+    if mode is Mode.LOCKSTEP:
+        return lockstep_gate(required)
+    return StartGate(roles=REALTIME_ROLES, required=realtime_required(required))
