@@ -81,6 +81,7 @@ bench: ros
 	tools/rosenv $(PY) bench/bench_messages.py
 	tools/rosenv $(PY) bench/bench_recorder.py
 	tools/rosenv $(PY) bench/bench_bridge.py
+	tools/rosenv $(PY) bench/bench_bridge_loop.py
 
 clean:
 	rm -rf results .pytest_cache .ruff_cache build install log

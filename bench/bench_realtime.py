@@ -10,16 +10,18 @@ a memory stream, normal priority), adding one lever per row:
 2. its EventsExecutor (``realtime.executor: events``) for every node;
 3. the suite's LeanExecutor (``lean``, the default) for every node;
 4. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
-5. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
-   ``realtime:=true``: loop 50, trajectory 45, recorder 1).
+5. the loop also with ``realtime.gc_freeze`` and ``realtime.lock_memory``;
+6. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
+   ``realtime:=true``: loop 50 with 5's settings, trajectory 45, recorder 1).
 
-Rows 4 and 5 use the LeanExecutor.
+Rows 4 to 6 use the LeanExecutor.
 
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
-how many of the plant's ticks the bag holds on /encoder and /controller_status. The goal
+how many of the plant's ticks the bag holds on /encoder, and how many of those the law ran
+on (a /controller_status with the sample's stamp). The goal
 (issue 12): period p50 1.000 ms +- 1 %, p99 <= 1.2 ms, max <= 3 ms, latency p99 <= 0.5 ms,
-0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 3-4.
+0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 4-6.
 """
 
 import re
@@ -53,11 +55,14 @@ EVENTS = Lever('EventsExecutor', {'realtime.executor': 'events'})
 LEAN = Lever('LeanExecutor', {'realtime.executor': 'lean'})
 LOOP_FIFO = Lever(f'+ loop at SCHED_FIFO {PRIORITY}', {'realtime.executor': 'lean'},
                   loop_params={'realtime.priority': PRIORITY})
+LOOP_FREEZE = Lever('+ loop gc.freeze and mlockall', {'realtime.executor': 'lean'},
+                    loop_params={'realtime.priority': PRIORITY, 'realtime.gc_freeze': True,
+                                 'realtime.lock_memory': True})
 ALL_FIFO = Lever('+ every node by role (config/realtime.yaml)',
                  {'realtime.executor': 'lean'}, realtime=True)
 ROWS = [('idle', SINGLE), ('idle', LEAN), ('idle', ALL_FIFO),
         ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
-        ('load', ALL_FIFO)]
+        ('load', LOOP_FREEZE), ('load', ALL_FIFO)]
 
 
 def deadman_events(bag: Path) -> int:
@@ -86,7 +91,12 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
     period = log['period'][keep]
     period = period[np.isfinite(period)]
     latency = log['latency'][keep]
-    counts = bagio.topic_counts(bag)
+    # Per tick: the plant's samples in the bag, and those the law ran on (a status with the
+    # sample's stamp; the statuses the controller publishes while it holds 0 V, before and
+    # after the run, carry the time of the hold and do not count).
+    samples = {bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, '/encoder')}
+    answered = samples & {bagio.stamp_ns(m)
+                          for _, m in bagio.topic_messages(bag, '/controller_status')}
     return {
         'period_p50': float(np.percentile(period, 50)),
         'period_p99': float(np.percentile(period, 99)),
@@ -94,8 +104,8 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
         'latency_p99': float(np.percentile(latency, 99)),
         'deadman': float(deadman_events(bag)),
         'ticks': float(ticks),
-        'encoder': float(counts.get('/encoder', 0)),
-        'status': float(counts.get('/controller_status', 0)),
+        'encoder': float(len(samples)),
+        'status': float(len(answered)),
     }
 
 
@@ -118,7 +128,7 @@ def main() -> int:
     print(f'real-time graph, vdc_bsi, 1 kHz plant timer, {DURATION:g} s, recorder on; '
           f'load = {load.describe()}')
     print('  where  lever                                         period p50/p99/max [ms]'
-          '  lat p99  dead-man  ticks  in bag: encoder status  goal')
+          '  lat p99  dead-man  ticks  in bag: encoder answered  goal')
     for where, lever, r in results:
         print(f"  {where:5s}  {lever.label:44s}  {r['period_p50'] * 1e3:5.3f} "
               f"{r['period_p99'] * 1e3:6.3f} {r['period_max'] * 1e3:6.2f}    "

@@ -6,16 +6,25 @@
 # controller every period) just below, the recorder lowest of all but above every
 # normal-priority process. Measured in bench/bench_realtime.py (docs/benchmarks.md). The
 # executor is every node's default, the suite's LeanExecutor (realtime.executor:
-# docs/realtime.md).
+# docs/realtime.md). The loop nodes also freeze the garbage collector's start-up objects and
+# lock their memory (ros2_control's lock_memory): under the background load, in three runs
+# each, the ticks the law skipped were 32-77 of 20 000 with them and 44-434 without; the
+# period's p99 (1.29-1.47 against 1.19-1.66 ms) is within the noise (bench_realtime.py).
 hydraulic_plant_sim:
   ros__parameters:
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: ros2_control controller_manager's default thread_priority 50
+    realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
+    realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 hardware_bridge:
   ros__parameters:
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: the loop's I/O end, as the plant
+    realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
+    realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 vdc_controller:
   ros__parameters:
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: the loop, as the plant
+    realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
+    realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 trajectory_gen:
   ros__parameters:
     realtime.priority: 45           # [-] SCHED_FIFO; estimate: below the loop, above the recorder

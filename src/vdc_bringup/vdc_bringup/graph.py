@@ -506,15 +506,21 @@ def emulator_command(mode: Mode | str, duration: float, bridge_port: int = 47001
 def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                  mode: Mode | str = Mode.LOCKSTEP, loss: float = 0.0,
                  ports: tuple[int, int] = (47001, 47002), controller: bool = True,
-                 group: bool = False, namespace: str = '') -> Graph:
+                 group: bool = False, namespace: str = '',
+                 loop_params: dict[str, object] | None = None,
+                 target_priority: int = 0) -> Graph:
     """The graph with the hardware bridge and the target emulator in place of the plant.
 
     Lock-step: the emulator runs ``duration`` of simulated time and exits (wait for
     ``emulator``); the bridge publishes /clock. Real time: the emulator runs ``duration``
     seconds of wall time. ``group``: one process group of their own (``Graph``).
     ``namespace``: every node in it, /clock included (``namespace_arguments``); a second
-    bridge graph needs its own ``ports`` too.
+    bridge graph needs its own ``ports`` too. ``loop_params``: parameters for the bridge
+    and the controller (the loop's two ends, ``realtime.*``). ``target_priority``: run the
+    emulator under ``chrt -f`` (a rig's target is a board of its own, which the PC's load
+    does not slow down; ``bench_bridge_loop``).
     """
+    loop = loop_params or {}
     graph = Graph(group=group)
     mode = Mode.parse(mode)
     lockstep = mode is Mode.LOCKSTEP
@@ -524,8 +530,8 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                                              use_sim_time=lockstep, ros_args=ns), log_dir)
     if controller:
         graph.start('controller', node_command(
-            'controller', {'law': law, 'mode': mode}, use_sim_time=lockstep, ros_args=ns),
-            log_dir)
+            'controller', {'law': law, 'mode': mode, **loop}, use_sim_time=lockstep,
+            ros_args=ns), log_dir)
     required = required_subscribers(bag is not None) if controller else []
     traj = {'mode': mode, **({'duration': float(duration)} if lockstep else {}),
             'required_subscribers': required or ['reference=0']}
@@ -533,9 +539,10 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                                            ros_args=ns), log_dir)
     graph.start('bridge', node_command('bridge', {
         'mode': mode, 'local_port': ports[0], 'target_port': ports[1],
-        'required_subscribers': required or ['encoder=0']}, ros_args=ns), log_dir)
+        'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns), log_dir)
     if not lockstep:
         time.sleep(2.0)  # discovery before the samples flow
-    graph.start('emulator', emulator_command(mode, duration, ports[0], ports[1], loss),
+    chrt = ['chrt', '-f', str(target_priority)] if target_priority else []
+    graph.start('emulator', chrt + emulator_command(mode, duration, ports[0], ports[1], loss),
                 log_dir)
     return graph
