@@ -8,7 +8,9 @@ with the loop's two ends (bridge, controller) as ``config/realtime.yaml`` sets t
 (SCHED_FIFO 50, gc.freeze, mlockall) and the emulator at SCHED_FIFO 60: on a rig the
 target is a board of its own, which the PC's load does not slow down. The figures are the
 bridge's last ``bridge_status`` (dead-man events, samples accepted, dropped as late, lost)
-and the emulator's own summary line (periods, commands applied, its dead-man events).
+and the emulator's own summary line (periods, commands applied, its dead-man events). The
+bridge's dead-man count leaves out the event at the run's end (the emulator stops, so do
+the controller's commands).
 """
 
 import re
@@ -47,10 +49,15 @@ def measure(tmp: Path, rig: bool) -> dict[str, float]:
     if not status:
         raise RuntimeError('no bridge_status received:\n' + g.tail('bridge'))
     last = status[-1]
+    # The emulator's run ends, the controller gets no more samples and stops commanding,
+    # and the bridge's dead-man engages once more: that last event is the run's end. The
+    # dead-man count is the one of the last status taken while samples still flowed.
+    flowing = [m for m in status if m.samples_accepted < last.samples_accepted]
+    during = flowing[-1] if flowing else last
     done = re.findall(r'done: (\d+) periods.*commands applied (\d+).*dead-man events (\d+)',
                       g.logs['emulator'].read_text())
     periods, applied, target_deadman = (int(x) for x in done[-1]) if done else (0, 0, -1)
-    return {'deadman': float(last.deadman_events), 'accepted': float(last.samples_accepted),
+    return {'deadman': float(during.deadman_events), 'accepted': float(last.samples_accepted),
             'late': float(last.late), 'lost': float(last.lost), 'periods': float(periods),
             'applied': float(applied), 'target_deadman': float(target_deadman)}
 
