@@ -62,9 +62,11 @@ def main() -> int:
         g.start('bridge', graph.node_command('bridge', {
             'mode': 'realtime', 'local_port': PORTS[0], 'target_port': PORTS[1],
             'safety.command_timeout': 0.5}), Path(tmp))
-        g.start('plant', graph.node_command('plant', {'mode': 'realtime',
-                                                      'sim.duration': 0.0},
-                                            ros_args=['-r', '__ns:=/sim']), Path(tmp))
+        # Alone in /sim: its start gate waits for the probe's encoder subscription only.
+        g.start('plant', graph.node_command('plant', {
+            'mode': 'realtime', 'sim.duration': 0.0,
+            'sim.required_subscribers': ['encoder=1']}, ros_args=['-r', '__ns:=/sim']),
+            Path(tmp))
         probe = Probe(watch=('encoder', 'valve_command'))
         sim_in: list[float] = []
 

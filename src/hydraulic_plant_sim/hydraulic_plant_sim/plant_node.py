@@ -22,10 +22,10 @@ declared through ``vdc_ros_common.params.declare_common``):
   again, the same messages (``start_gate.Resend``); an answer to a tick already answered
   is ignored and counted. ``run_start`` (latched) announces the run's first stamp: 0.
 * ``realtime``: a 1 kHz wall-clock timer integrates the elapsed wall time with the last
-  command held and publishes the samples. It starts once the controller and
-  ``sim.required_subscribers`` (without the /clock entries) have been there for 0.5 s, so
-  that a recorder started first has every sample. A command older than ``sim.command_timeout``
-  counts as 0 V (the valve's dead-man). ``run_start`` announces the first sample's stamp.
+  command held and publishes the samples. It starts once ``sim.required_subscribers``
+  (without the /clock entries) have been there for 0.5 s, so that a recorder started first
+  has every sample. A command older than ``sim.command_timeout`` counts as 0 V (the valve's
+  dead-man). ``run_start`` announces the first sample's stamp.
   ``sim.duration`` is wall time from the first sample (a loaded machine delivers fewer
   ticks in it, not a longer run). The dead-man's log line is throttled to one a second,
   naming how many it stands for; /diagnostics reports every event.
@@ -207,8 +207,8 @@ class PlantSimNode(RangedParameters, Node):
         """Start once the graph stayed ready for 0.5 s (``start_gate``).
 
         Lock-step: controller, trajectory and the required subscribers; tick 0 goes out.
-        Real time: the controller and the required subscribers (no /clock); the 1 kHz
-        timer starts. Until then, once a second, the log says what the graph still lacks.
+        Real time: the required subscribers (no /clock); the 1 kHz timer starts. Until
+        then, once a second, the log says what the graph still lacks.
         """
         now = time.monotonic()
         if not self.gate.check(self.graph_view, now):

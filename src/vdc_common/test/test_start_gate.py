@@ -4,13 +4,7 @@ import math
 
 import pytest
 
-from vdc_common.start_gate import (
-    LOCKSTEP_ROLES,
-    REALTIME_ROLES,
-    Resend,
-    StartGate,
-    realtime_required,
-)
+from vdc_common.start_gate import LOCKSTEP_ROLES, Resend, StartGate, realtime_required
 
 
 def test_opens_only_after_the_condition_held_for_the_hold_time():
@@ -141,15 +135,12 @@ def test_real_time_waits_for_the_counts_without_clock():
     assert realtime_required({'/arm1/clock': 3, 'clock_drift': 1}) == {'clock_drift': 1}
 
 
-def test_real_time_needs_the_controller_and_the_recorder_not_the_trajectory():
-    gate = StartGate(0.5, roles=REALTIME_ROLES, required={'encoder': 2})
-    no_trajectory = complete_graph(pubs={'valve_command': ['/ctl']}, subs={
-        'encoder': ['/rec', '/ctl'], 'pressures': ['/ctl'], 'reference': ['/ctl']})
-    assert gate.missing(no_trajectory) == []
-    assert gate.missing(complete_graph(counts={'encoder': 1})) == [
+def test_real_time_waits_for_the_counts_only():
+    # The plant's real-time gate (vdc_ros_common.start.start_gate): counts, no roles.
+    gate = StartGate(0.5, required=realtime_required({'encoder': 2, '/clock': 5}))
+    assert gate.missing(FakeGraph(counts={'encoder': 2})) == []  # no trajectory, no /clock
+    assert gate.missing(FakeGraph(counts={'encoder': 1})) == [
         'encoder: 1 of 2 subscribers']  # the recorder is not subscribed yet
-    assert gate.missing(FakeGraph(counts={'encoder': 2})) == [
-        'controller (valve_command publisher)']
 
 
 def test_the_waiting_report_comes_once_a_second():

@@ -76,18 +76,14 @@ LOCKSTEP_ROLES = (
     Role('controller', 'valve_command', ('encoder', 'pressures', 'reference'), matched=True),
     Role('trajectory', 'reference', ('/clock',)),
 )
-#: A real-time run needs the loop's other end before its first sample: the controller. The
-#: trajectory follows the wall clock and may come later (the controller holds 0 V until its
-#: reference is fresh).
-REALTIME_ROLES = LOCKSTEP_ROLES[:1]
-
-
 def realtime_required(required: Mapping[str, int]) -> dict[str, int]:
     """The subscriber counts a real-time run waits for: ``required`` without /clock's.
 
-    There is no /clock in real time; every other count (the recorder's subscriptions, for
-    one) applies as in lock-step, so a recorder started first records from the first
-    sample on (issue 12: every sample in the bag).
+    There is no /clock in real time; every other count (the controller's and the
+    recorder's subscriptions) applies as in lock-step, so a recorder started first records
+    from the first sample on (issue 12: every sample in the bag). No role is waited for: a
+    real-time loop runs with whoever is there (the valve's dead-man holds 0 V until
+    commands come), and a simulator alone (a latency benchmark) runs with its counts.
     """
     return {topic: n for topic, n in required.items() if topic.rsplit('/', 1)[-1] != 'clock'}
 

@@ -20,7 +20,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from vdc_common.modes import Mode
-from vdc_common.start_gate import LOCKSTEP_ROLES, REALTIME_ROLES, StartGate, realtime_required
+from vdc_common.start_gate import LOCKSTEP_ROLES, StartGate, realtime_required
 
 RUN_START = 'run_start'
 RUN_START_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -79,9 +79,9 @@ def lockstep_gate(required: Mapping[str, int]) -> StartGate:
 def start_gate(mode: Mode, required: Mapping[str, int]) -> StartGate:
     """The start gate of a run in ``mode``.
 
-    Lock-step: ``lockstep_gate``. Real time: the controller and ``required`` without
-    /clock (``vdc_common.start_gate.realtime_required``).
+    Lock-step: ``lockstep_gate``. Real time: ``required`` without /clock
+    (``vdc_common.start_gate.realtime_required``), no roles.
     """
     if mode is Mode.LOCKSTEP:
         return lockstep_gate(required)
-    return StartGate(roles=REALTIME_ROLES, required=realtime_required(required))
+    return StartGate(required=realtime_required(required))
