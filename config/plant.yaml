@@ -7,9 +7,10 @@ hydraulic_plant_sim:
       duration: 120.0               # [s] thesis 4.4.2: about 120 s to converge; 0 runs until stopped
       initial_angle: 0.20943951     # [rad] thesis (4.9): the sine starts at its 12 deg bias
       command_timeout: 0.02         # [s] estimate: dead-man in real-time mode, 20 ms without a command -> 0 V
-      # lock-step: subscriber counts to wait for before tick 0, besides the controller and the
-      # trajectory it always waits for; the graph without a recorder (vdc_bringup.graph.
-      # required_subscribers(False)). To record from tick 0 see docs/node_graph.md.
+      # subscriber counts to wait for before the first tick (lock-step: besides the controller
+      # and the trajectory it always waits for; real time: without the /clock entries); the
+      # graph without a recorder (vdc_bringup.graph.required_subscribers(False)). To record
+      # from the first tick see docs/node_graph.md.
       required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # issue 13
     supply_pressure: 1.0e+7          # [Pa] estimate: 100 bar, a common lab HPU setting; thesis 4.1 measures p_s but gives no value
     tank_pressure: 0.0              # [Pa] thesis 4.1: tank pressure assumed 0 bar

@@ -90,6 +90,7 @@ def test_realtime_plant_latched_description_reaches_a_late_subscriber(tmp_path):
     try:
         g.start('plant', graph.node_command('plant', {
             'mode': Mode.REALTIME, 'sim.duration': 30.0,
+            'sim.required_subscribers': ['encoder=1'],  # the probe's: no controller here
             'robot_description_file': str(custom)}), tmp_path)
         probe = Probe(watch=('encoder',))
         joint_states, description_rx = Received(), Received()

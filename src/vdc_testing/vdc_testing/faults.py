@@ -444,8 +444,10 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
             probe.publish('valve_command', voltage=state['voltage'])
             state['last'] = time.monotonic()
     try:
-        g.start('plant', graph.node_command('plant', {'mode': Mode.REALTIME,
-                                                      'sim.duration': 0.0}), tmp / 'logs_plant')
+        # No controller: the plant's start gate waits for the probe's encoder subscription.
+        g.start('plant', graph.node_command('plant', {
+            'mode': Mode.REALTIME, 'sim.duration': 0.0,
+            'sim.required_subscribers': ['encoder=1']}), tmp / 'logs_plant')
         probe.wait_for_subscribers('valve_command')
         if probe.rx['encoder'].first(time.monotonic(), lambda m: True, 20.0) is None:
             raise graph.GraphError('plant sent no sample:\n' + g.tail('plant'))
