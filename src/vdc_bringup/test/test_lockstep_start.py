@@ -288,7 +288,9 @@ def test_a_graph_started_with_the_recorder_records_from_tick_0_with_nothing_miss
 
 
 def test_a_recorder_started_after_the_run_began_reports_the_missing_start(tmp_path):
-    duration = 4.0
+    # Long enough that the run is still going when the recorder, started at tick 300, has
+    # subscribed (at lock-step RTF 1.2, 4 s once ended before a recorder under CI load did).
+    duration = 12.0
     ticks = int(duration * 1e3)
     bag = tmp_path / 'late'
     logs = tmp_path / 'logs'

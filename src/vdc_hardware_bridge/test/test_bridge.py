@@ -649,8 +649,10 @@ def test_angle_limit_latch_recovers_by_jogging_back_through_bridge_and_emulator(
         done = clear()
         assert done.success, done.message
         volts[0] = -1.0  # full authority again (beyond the recovery voltage), into the range
-        time.sleep(0.3)
-        assert status[-1].faults == 0 and status[-1].sent_voltage == -1.0
+        # A status from a moment the test's own 1 kHz command stream stalled for 20 ms shows
+        # the dead-man's 0 V (the fail-safe doing its job): wait for the -1 V.
+        wait_for(lambda: status[-1].faults == 0 and status[-1].sent_voltage == -1.0, 3.0,
+                 'full authority after clear_fault')
     finally:
         if commands is not None:
             commands.stop()
