@@ -115,6 +115,12 @@ def ends_the_graph(action: ExecuteProcess, name: str) -> list[ExecuteProcess
     return [action, RegisterEventHandler(OnProcessExit(target_action=action, on_exit=on_exit))]
 
 
+def sim_time_in_lockstep() -> dict[str, PythonExpression]:
+    """``use_sim_time`` of a node that follows the plant's /clock: true with ``mode:=lockstep``."""
+    return {'use_sim_time': PythonExpression(
+        ["'", LaunchConfiguration('mode'), f"' == '{Mode.LOCKSTEP.value}'"])}
+
+
 def composed(context: LaunchContext) -> bool:
     """``loop:=composed`` (checked against ``mode`` and ``target``: ``launch_composed``)."""
     return launch_composed(*(LaunchConfiguration(name).perform(context)
@@ -126,15 +132,13 @@ def controller_nodes(context: LaunchContext, config: str
     """The controller in a process of its own (none when the loop is composed)."""
     if composed(context):
         return []
-    mode = LaunchConfiguration('mode')
-    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
     common = os.path.join(config, 'common.yaml')
     realtime = RealtimeFile(config)
     return ends_the_graph(Node(
         package='vdc_controller', executable='vdc_controller', name='vdc_controller',
         parameters=[os.path.join(config, 'controller.yaml'), common, realtime,
-                    {'law': LaunchConfiguration('law'), 'mode': mode},
-                    {'use_sim_time': lockstep}]), 'vdc_controller')
+                    {'law': LaunchConfiguration('law'), 'mode': LaunchConfiguration('mode')},
+                    sim_time_in_lockstep()]), 'vdc_controller')
 
 
 def trajectory_nodes(context: LaunchContext, config: str
@@ -142,16 +146,15 @@ def trajectory_nodes(context: LaunchContext, config: str
     """The trajectory, following /clock once its reference has what ``record`` implies."""
     if composed(context):
         return []
-    mode = LaunchConfiguration('mode')
-    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
     required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
     common = os.path.join(config, 'common.yaml')
     realtime = RealtimeFile(config)
     return ends_the_graph(Node(
         package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
         parameters=[os.path.join(config, 'trajectory.yaml'), common, realtime,
-                    {'mode': mode, 'duration': LaunchConfiguration('duration'),
-                     'required_subscribers': required}, {'use_sim_time': lockstep}]),
+                    {'mode': LaunchConfiguration('mode'),
+                     'duration': LaunchConfiguration('duration'),
+                     'required_subscribers': required}, sim_time_in_lockstep()]),
         'trajectory_gen')
 
 
@@ -196,8 +199,7 @@ def generate_launch_description() -> LaunchDescription:
     common = os.path.join(config, 'common.yaml')
     mode = LaunchConfiguration('mode')
     duration = LaunchConfiguration('duration')
-    lockstep = PythonExpression(["'", mode, f"' == '{Mode.LOCKSTEP.value}'"])
-    sim_time = {'use_sim_time': lockstep}
+    sim_time = sim_time_in_lockstep()
     target = LaunchConfiguration('target')
     realtime = RealtimeFile(config)
 
