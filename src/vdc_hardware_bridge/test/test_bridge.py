@@ -313,24 +313,33 @@ def test_emulator_deadman_and_raw_units():
         assert first.status & TARGET_DEADMAN and first.applied == 0.0
         p_s = CAL.pressures(first.p_supply, first.p_a, first.p_b)[0]
         assert p_s == pytest.approx(100e5, abs=CAL.supply_scale)  # supply 100 bar, one code
-        seq = 0
+        sent: list[float] = []  # when each command left this process [s, CLOCK_MONOTONIC]
         deadline = time.monotonic() + 0.5
         while time.monotonic() < deadline:
-            sock.sendto(encode_command(7, seq, int(time.monotonic() * 1e6), 1.2345), (
+            sent.append(time.monotonic())
+            sock.sendto(encode_command(7, len(sent) - 1, int(sent[-1] * 1e6), 1.2345), (
                 '127.0.0.1', target_port))
-            seq += 1
             time.sleep(0.001)
         t_last = time.monotonic()
         time.sleep(0.15)
         # The samples carry the emulator's CLOCK_MONOTONIC (time_us), the clock of this
         # process too: each is judged by when it was taken.
         taken = [(s.header.time_us * 1e-6, s) for s in list(samples)]
-        before = [s.applied for t, s in taken if t_last - 0.1 <= t <= t_last]
-        assert before and all(v == pytest.approx(1.2345, abs=10 / 32767) for v in before)
+        before = [(t, s) for t, s in taken if t_last - 0.1 <= t <= t_last]
+        held = [(t, s) for t, s in before if s.applied != pytest.approx(1.2345, abs=10 / 32767)]
+        assert len(held) < len(before)
+        # A sample without the command is the dead-man, and only where this test's own
+        # stream paused for the timeout: a send at a, the next at b, the sample t in
+        # [a + DEADMAN - 1 ms (one tick), b + SLACK (delivery)].
+        gaps = list(itertools.pairwise(sent))
+        for t, s in held:
+            assert s.applied == 0.0 and s.status & TARGET_DEADMAN, s
+            assert any(a + DEADMAN - 0.001 <= t <= b + SLACK for a, b in gaps), (
+                f'0 V at {t:.4f} s without a {DEADMAN * 1e3:.0f} ms pause in the commands')
         zero = next(t for t, s in taken
-                    if t > t_last and s.applied == 0.0 and s.status & TARGET_DEADMAN)
-        print(f'emulator dead-man: last command -> 0 V sample {(zero - t_last) * 1e3:.1f} ms')
-        assert zero - t_last <= DEADMAN + 0.001 + SLACK
+                    if t > sent[-1] and s.applied == 0.0 and s.status & TARGET_DEADMAN)
+        print(f'emulator dead-man: last command -> 0 V sample {(zero - sent[-1]) * 1e3:.1f} ms')
+        assert DEADMAN - 0.001 <= zero - sent[-1] <= DEADMAN + 0.001 + SLACK
     finally:
         reading[0] = False
         proc.send_signal(signal.SIGINT)

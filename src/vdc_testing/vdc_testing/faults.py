@@ -506,6 +506,10 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
     try:
         if probe.rx['valve_command'].first(time.monotonic(), lambda m: True, 30.0) is None:
             raise graph.GraphError('no command in the graph:\n' + g.tail('controller'))
+        # The plant's report must be able to reach the probe: under load, discovery of the
+        # plant's /diagnostics writer can lag the controller's (its summary comes once a second).
+        if probe.diagnostic(0.0, 'hydraulic_plant_sim', '', 30.0) is None:
+            raise graph.GraphError('no /diagnostics from the plant:\n' + g.tail('plant'))
         time.sleep(1.0)
         g.processes['controller'].send_signal(signal.SIGKILL)
         t_kill = time.monotonic()
@@ -519,7 +523,8 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
             'control; the arm holds at 0 V (closed centre)',
             age is not None and age <= LIMITS.command_timeout + SLACK,
             f'last valid command age when 0 V applied {ms(age)}; kill -> report '
-            f'{ms(None if hit is None else hit[0] - t_kill)}')]
+            f'{ms(None if hit is None else hit[0] - t_kill)}'
+            + ('' if hit else '; plant log:\n' + g.tail('plant')))]
     finally:
         g.stop()
         probe.close()
