@@ -6,7 +6,9 @@
    doubled from 1000 msg/s until messages are lost, then bisected three times between the
    last lossless rate and the first lossy one: the last lossless rate is the figure. Each
    rate runs 3 s of messages (at least 3000, at most 100000). Idle, then under the
-   background load of ``vdc_testing.load``, in one run.
+   background load of ``vdc_testing.load``, then under the load at the rig's priorities:
+   the recorder with ``config/realtime.yaml`` (SCHED_FIFO 1, as the launch file's
+   ``realtime:=true``) and the publisher at SCHED_FIFO 50 (the controller's), in one run.
 2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
    mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
 """
@@ -49,15 +51,28 @@ PUBLISHER = textwrap.dedent("""
 """)
 
 
-def end_to_end(tmp: Path, rate: float, n: int) -> tuple[float, int, bool]:
-    """(achieved publish rate, messages recorded, in order) at a target rate [msg/s]."""
+RIG_PUBLISHER_PRIORITY = 50  # [-] SCHED_FIFO of the controller (config/realtime.yaml)
+
+
+def fifo_allowed() -> bool:
+    """SCHED_FIFO may be set here (root, CAP_SYS_NICE or an rtprio limit)."""
+    return subprocess.run(['chrt', '-f', '1', 'true'], capture_output=True).returncode == 0
+
+
+def end_to_end(tmp: Path, rate: float, n: int, rig: bool = False) -> tuple[float, int, bool]:
+    """(achieved publish rate, messages recorded, in order) at a target rate [msg/s].
+
+    ``rig``: the recorder at its config/realtime.yaml priority, the publisher at the
+    controller's.
+    """
     bag = tmp / f'e2e_{rate:.0f}'
     g = graph.Graph()
-    g.start('recorder', graph.node_command('recorder', {'output': str(bag)}),
+    g.start('recorder', graph.node_command('recorder', {'output': str(bag)}, realtime=rig),
             tmp / f'logs_{rate:.0f}')
     time.sleep(1.5)
+    chrt = ['chrt', '-f', str(RIG_PUBLISHER_PRIORITY)] if rig else []
     try:
-        pub = subprocess.run([sys.executable, '-c', PUBLISHER, str(n), str(rate)],
+        pub = subprocess.run([*chrt, sys.executable, '-c', PUBLISHER, str(n), str(rate)],
                              capture_output=True, text=True, check=True)
     finally:
         g.stop()  # also when the publisher fails: no recorder left running
@@ -109,7 +124,8 @@ def writers(tmp: Path) -> tuple[float, float]:
 GOAL = 20000.0  # [msg/s] issue 12
 
 
-def ladder(tmp: Path) -> tuple[list[tuple[float, float, int, int, bool]], float]:
+def ladder(tmp: Path, rig: bool = False
+           ) -> tuple[list[tuple[float, float, int, int, bool]], float]:
     """Double the rate until a loss, then bisect three times; (rows, best lossless rate)."""
     tmp.mkdir(parents=True, exist_ok=True)
     rows: list[tuple[float, float, int, int, bool]] = []
@@ -117,7 +133,7 @@ def ladder(tmp: Path) -> tuple[list[tuple[float, float, int, int, bool]], float]
 
     def lossless(rate: float) -> bool:
         n = int(min(max(rate * 3.0, 3000), 100000))
-        achieved, got, ordered = end_to_end(tmp, rate, n)
+        achieved, got, ordered = end_to_end(tmp, rate, n, rig)
         rows.append((rate, achieved, got, n, ordered))
         return got == n and ordered
 
@@ -144,6 +160,10 @@ def main() -> int:
         results['idle'] = ladder(Path(tmp) / 'idle')
         with load:
             results['under load'] = ladder(Path(tmp) / 'load')
+            if fifo_allowed():
+                results['under load, rig priorities'] = ladder(Path(tmp) / 'rig', rig=True)
+            else:
+                print('SCHED_FIFO refused here: no row at the rig priorities')
         rosbags_rate, mcap_rate = writers(Path(tmp))
     print('recorder end to end, ControllerStatus over Fast DDS (reliable), paced publisher, '
           f'3 s per rate; load = {load.describe()}:')

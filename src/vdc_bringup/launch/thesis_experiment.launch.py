@@ -74,6 +74,7 @@ from vdc_bringup.graph import (
 from vdc_common.modes import Mode
 from vdc_controller import registry
 from vdc_description import read_urdf
+from vdc_experiments.config import dds_environment
 
 
 class RealtimeFile(Substitution):
@@ -255,6 +256,7 @@ def generate_launch_description() -> LaunchDescription:
             condition=IfCondition(LaunchConfiguration('robot_state_publisher'))),
             'robot_state_publisher'),
     ])
-    # UDP only: a killed subscriber must not stall a publisher (docs/faults.md).
-    transports = SetEnvironmentVariable('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
-    return LaunchDescription([*args, transports, nodes])
+    # config/dds.env: UDP only (a killed subscriber must not stall a publisher,
+    # docs/faults.md), with larger socket buffers.
+    dds = [SetEnvironmentVariable(name, value) for name, value in dds_environment().items()]
+    return LaunchDescription([*args, *dds, nodes])

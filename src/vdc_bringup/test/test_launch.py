@@ -69,6 +69,35 @@ def test_the_launch_file_asks_every_loop_node_whether_it_is_composed():
     assert 'launch_composed' in ast.unparse(function(tree, 'composed'))
 
 
+def test_the_launch_file_sets_the_dds_environment_of_config_dds_env():
+    """Every variable of config/dds.env, as tools/rosenv exports them (one source)."""
+    tree = launch_tree()
+    setters = calls(tree, 'SetEnvironmentVariable')
+    assert len(setters) == 1
+    loop = ast.unparse(next(n for n in ast.walk(tree) if isinstance(n, ast.ListComp)
+                            and setters[0] in ast.walk(n)))
+    assert 'for name, value in dds_environment().items()' in loop
+    assert ast.unparse(setters[0]) == 'SetEnvironmentVariable(name, value)'
+
+
+def test_rosenv_exports_config_dds_env_unless_the_caller_set_it():
+    import os
+    import subprocess
+
+    from vdc_experiments.config import dds_environment
+
+    rosenv = Path(__file__).resolve().parents[3] / 'tools' / 'rosenv'
+    script = 'print(__import__("os").environ["FASTDDS_BUILTIN_TRANSPORTS"])'
+    env = {k: v for k, v in os.environ.items() if k not in dds_environment()}
+    out = subprocess.run([str(rosenv), 'python3', '-c', script], env=env, capture_output=True,
+                         text=True, check=True).stdout.strip()
+    assert out == dds_environment()['FASTDDS_BUILTIN_TRANSPORTS']
+    env['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv6'
+    out = subprocess.run([str(rosenv), 'python3', '-c', script], env=env, capture_output=True,
+                         text=True, check=True).stdout.strip()
+    assert out == 'UDPv6'
+
+
 def launch_tree() -> ast.Module:
     return ast.parse(LAUNCH.read_text(), filename=str(LAUNCH))
 

@@ -5,8 +5,8 @@ emulator; the control host (namespace ``control``) runs the controller, the traj
 the recorder. Each namespace has its own loopback and one veth end, so the only way
 between them is the veth link, as between two computers on one Ethernet segment. DDS does
 the distribution: the nodes get the environment of ``docs/multihost.md`` (the session's
-``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, ``FASTDDS_BUILTIN_TRANSPORTS=
-UDPv4``; no shared memory, which would bypass the link between namespaces of one kernel)
+``ROS_DOMAIN_ID``, ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, and config/dds.env: UDPv4 only,
+no shared memory, which would bypass the link between namespaces of one kernel)
 and nothing else changes. The tests check that the nodes really ran in their namespaces,
 that the data crossed the veth, and that lock-step and real-time runs are recorded
 completely; and that two hosts on subnets joined by a router, which does not pass the
@@ -131,8 +131,7 @@ class Hosts:
 
     def environment(self, ns: str) -> dict[str, str]:
         """The DDS environment of a node on host ``ns`` (docs/multihost.md)."""
-        env = {'ROS_DOMAIN_ID': os.environ['ROS_DOMAIN_ID'],
-               'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+        env = {'ROS_DOMAIN_ID': os.environ['ROS_DOMAIN_ID'], **config.dds_environment()}
         if self.multicast:
             env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
         else:

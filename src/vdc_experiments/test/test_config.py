@@ -86,3 +86,22 @@ def test_bad_common_file_is_named(tmp_path):
     with pytest.raises(config.ConfigError, match='common.yaml'):
         config.load_node_parameters(config.CONFIG_DIR / 'plant.yaml', 'hydraulic_plant_sim',
                                     common=tmp_path / 'missing' / 'common.yaml')
+
+
+def test_dds_environment_is_udp_only_with_larger_socket_buffers():
+    env = config.dds_environment()
+    transports = env['FASTDDS_BUILTIN_TRANSPORTS']
+    kind, _, options = transports.partition('?')
+    assert kind == 'UDPv4'  # no shared memory (docs/faults.md)
+    assert int(dict(o.split('=') for o in options.split('&'))['sockets_size']) >= 1 << 20
+
+
+def test_dds_environment_names_a_bad_line(tmp_path):
+    path = tmp_path / 'dds.env'
+    path.write_text('# comment\n\nA_B=1\nnot a setting\n')
+    with pytest.raises(config.ConfigError, match=r'dds.env:4: expected NAME=value'):
+        config.dds_environment(path)
+    path.write_text('# comment\n\nA_B=x=y\n')
+    assert config.dds_environment(path) == {'A_B': 'x=y'}
+    with pytest.raises(config.ConfigError, match='missing'):
+        config.dds_environment(tmp_path / 'missing')

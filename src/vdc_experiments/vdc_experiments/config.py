@@ -34,6 +34,8 @@ REPO_ROOT = Path(__file__).resolve().parents[3]
 CONFIG_DIR = param_files.CONFIG_DIR
 #: The parameter file every node gets first.
 COMMON_FILE = 'common.yaml'
+#: The DDS environment of every node (``dds_environment``; tools/rosenv reads it too).
+DDS_FILE = 'dds.env'
 #: Names of the graph-wide parameters of ``common.yaml`` (declared by every node through
 #: ``vdc_ros_common.params.declare_common``); they belong to no node's own settings.
 COMMON_NAMES = ('mode', 'control_period')
@@ -43,6 +45,29 @@ _DEFAULT = object()
 
 class ConfigError(ValueError):
     """A parameter file is missing, malformed or lacks the node's section."""
+
+
+def dds_environment(path: Path | str | None = None) -> dict[str, str]:
+    """The environment variables of ``config/dds.env``: ``NAME=value`` lines, ``#`` comments.
+
+    Raises:
+        ConfigError: for a missing file or a line that is not ``NAME=value``.
+    """
+    path = Path(path) if path is not None else CONFIG_DIR / DDS_FILE
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f'{path}: {exc}') from None
+    env: dict[str, str] = {}
+    for number, line in enumerate(text.splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith('#'):
+            continue
+        name, sep, value = line.partition('=')
+        if not sep or not name.isidentifier() or not value:
+            raise ConfigError(f'{path}:{number}: expected NAME=value, got {line!r}')
+        env[name] = value
+    return env
 
 
 def _read(path: Path) -> Any:
