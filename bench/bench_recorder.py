@@ -8,11 +8,14 @@
    rate runs 3 s of messages (at least 3000, at most 100000). Idle, then under the
    background load of ``vdc_testing.load``, then under the load at the rig's priorities:
    the recorder with ``config/realtime.yaml`` (SCHED_FIFO 1, as the launch file's
-   ``realtime:=true``) and the publisher at SCHED_FIFO 50 (the controller's), in one run.
+   ``realtime:=true``) and the publisher at SCHED_FIFO 50 (the controller's), first with
+   the kernel's default socket buffers (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``), then with
+   config/dds.env's (the suite's: 4 MiB), in one run.
 2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
    mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
 """
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -124,9 +127,26 @@ def writers(tmp: Path) -> tuple[float, float]:
 GOAL = 20000.0  # [msg/s] issue 12
 
 
-def ladder(tmp: Path, rig: bool = False
+def ladder(tmp: Path, rig: bool = False, transports: str | None = None
            ) -> tuple[list[tuple[float, float, int, int, bool]], float]:
-    """Double the rate until a loss, then bisect three times; (rows, best lossless rate)."""
+    """Double the rate until a loss, then bisect three times; (rows, best lossless rate).
+
+    ``transports``: FASTDDS_BUILTIN_TRANSPORTS of the recorder and the publisher for this
+    ladder (default: the environment's, config/dds.env through tools/rosenv).
+    """
+    saved = os.environ.get('FASTDDS_BUILTIN_TRANSPORTS')
+    if transports is not None:
+        os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = transports
+    try:
+        return _ladder(tmp, rig)
+    finally:
+        if saved is None:
+            os.environ.pop('FASTDDS_BUILTIN_TRANSPORTS', None)
+        else:
+            os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = saved
+
+
+def _ladder(tmp: Path, rig: bool) -> tuple[list[tuple[float, float, int, int, bool]], float]:
     tmp.mkdir(parents=True, exist_ok=True)
     rows: list[tuple[float, float, int, int, bool]] = []
     best = 0.0
@@ -155,12 +175,14 @@ def ladder(tmp: Path, rig: bool = False
 
 def main() -> int:
     results = {}
-    load = BackgroundLoad(duration=600.0)
+    load = BackgroundLoad(duration=900.0)
     with tempfile.TemporaryDirectory() as tmp:
         results['idle'] = ladder(Path(tmp) / 'idle')
         with load:
             results['under load'] = ladder(Path(tmp) / 'load')
             if fifo_allowed():
+                results['under load, rig priorities, default socket buffers'] = ladder(
+                    Path(tmp) / 'rig_default', rig=True, transports='UDPv4')
                 results['under load, rig priorities'] = ladder(Path(tmp) / 'rig', rig=True)
             else:
                 print('SCHED_FIFO refused here: no row at the rig priorities')
