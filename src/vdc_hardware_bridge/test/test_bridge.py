@@ -366,11 +366,16 @@ def test_same_controller_on_simulator_and_on_emulator_through_the_bridge(tmp_pat
     sim, br = bagio.read_run(tmp_path / 'sim'), bagio.read_run(tmp_path / 'br')
     assert len(sim['t']) == len(br['t']) == int(duration / 1e-3)
     count = 2 * math.pi / 4096  # one encoder count [rad]
-    diff = np.max(np.abs(sim['theta'] - br['theta']))
-    print(f'simulator vs bridge+emulator: max |theta diff| {diff / count:.1f} counts, '
+    # Both angles are whole encoder counts (offset by the same zero), so their difference is
+    # a whole number of counts: compared as one, not as a float next to 2 * count (a
+    # difference of exactly 2 counts once came out 4.5e-17 rad above it).
+    counts = (sim['theta'] - br['theta']) / count
+    assert np.allclose(counts, np.round(counts), atol=1e-6)
+    diff = int(np.max(np.abs(np.round(counts))))
+    print(f'simulator vs bridge+emulator: max |theta diff| {diff} counts, '
           f'max |e| {np.degrees(np.abs(sim["error"]).max()):.4f} vs '
           f'{np.degrees(np.abs(br["error"]).max()):.4f} deg')
-    assert diff <= 2 * count
+    assert diff <= 2
     for stat in (lambda e: np.abs(e).max(), lambda e: np.sqrt(np.mean(e ** 2))):
         assert abs(stat(sim['error']) - stat(br['error'])) <= count
 
