@@ -80,6 +80,7 @@ def test_the_launch_file_sets_the_dds_environment_of_config_dds_env():
     assert ast.unparse(setters[0]) == 'SetEnvironmentVariable(name, value)'
 
 
+@pytest.mark.ros  # tools/rosenv needs the built workspace (install/)
 def test_rosenv_exports_config_dds_env_unless_the_caller_set_it():
     import os
     import subprocess
