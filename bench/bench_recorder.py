@@ -59,7 +59,7 @@ RIG_PUBLISHER_PRIORITY = 50  # [-] SCHED_FIFO of the controller (config/realtime
 
 def fifo_allowed() -> bool:
     """SCHED_FIFO may be set here (root, CAP_SYS_NICE or an rtprio limit)."""
-    return subprocess.run(['chrt', '-f', '1', 'true'], capture_output=True).returncode == 0
+    return subprocess.run([*graph.fifo_prefix(1), 'true'], capture_output=True).returncode == 0
 
 
 def end_to_end(tmp: Path, rate: float, n: int, rig: bool = False) -> tuple[float, int, bool]:
@@ -73,7 +73,7 @@ def end_to_end(tmp: Path, rate: float, n: int, rig: bool = False) -> tuple[float
     g.start('recorder', graph.node_command('recorder', {'output': str(bag)}, realtime=rig),
             tmp / f'logs_{rate:.0f}')
     time.sleep(1.5)
-    chrt = ['chrt', '-f', str(RIG_PUBLISHER_PRIORITY)] if rig else []
+    chrt = graph.fifo_prefix(RIG_PUBLISHER_PRIORITY if rig else 0)
     try:
         pub = subprocess.run([*chrt, sys.executable, '-c', PUBLISHER, str(n), str(rate)],
                              capture_output=True, text=True, check=True)

@@ -278,6 +278,11 @@ def test_exit_decision_names_the_signal():
     assert 'exited with code 2' in graph.exit_decision('recorder', 2, 'plant').reason
 
 
+def test_fifo_prefix_runs_a_command_at_sched_fifo_or_as_it_is():
+    assert graph.fifo_prefix(0) == []
+    assert graph.fifo_prefix(60) == ['chrt', '-f', '60']
+
+
 def test_run_process_per_target():
     assert graph.run_process('sim') == 'hydraulic_plant_sim'
     assert graph.run_process('emulator') == 'rig_emulator'

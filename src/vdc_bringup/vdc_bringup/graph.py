@@ -493,6 +493,11 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
     return graph
 
 
+def fifo_prefix(priority: int) -> list[str]:
+    """``chrt -f priority`` to put before a command line; none for priority 0 (normal)."""
+    return ['chrt', '-f', str(priority)] if priority else []
+
+
 def emulator_command(mode: Mode | str, duration: float, bridge_port: int = 47001,
                      port: int = 47002, loss: float = 0.0, seed: int = 0) -> list[str]:
     """Command line of the target emulator (not a ROS node: no --ros-args)."""
@@ -542,7 +547,6 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
         'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns), log_dir)
     if not lockstep:
         time.sleep(2.0)  # discovery before the samples flow
-    chrt = ['chrt', '-f', str(target_priority)] if target_priority else []
-    graph.start('emulator', chrt + emulator_command(mode, duration, ports[0], ports[1], loss),
-                log_dir)
+    graph.start('emulator', fifo_prefix(target_priority)
+                + emulator_command(mode, duration, ports[0], ports[1], loss), log_dir)
     return graph

@@ -76,6 +76,8 @@ LOCKSTEP_ROLES = (
     Role('controller', 'valve_command', ('encoder', 'pressures', 'reference'), matched=True),
     Role('trajectory', 'reference', ('/clock',)),
 )
+
+
 def realtime_required(required: Mapping[str, int]) -> dict[str, int]:
     """The subscriber counts a real-time run waits for: ``required`` without /clock's.
 
