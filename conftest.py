@@ -2,6 +2,12 @@
 
 Two checkouts testing at once (or a demo running beside the tests) would otherwise see each
 other's topics. The node processes the tests start inherit this environment.
+
+Localhost by the suite's loopback profile (config/fastdds_localhost.xml), not by
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: under that range rmw_fastrtps adds a
+shared-memory transport whatever the profile says, and a publisher whose subscriber was
+SIGKILLed then blocked for seconds (config/fastdds.xml). ``SUBNET`` is Jazzy's default
+range; the whitelist keeps it on loopback.
 """
 
 import os
@@ -9,8 +15,10 @@ from pathlib import Path
 
 import pytest
 
+CONFIG = Path(__file__).resolve().parent / 'config'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
+os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(CONFIG / 'fastdds_localhost.xml')
 
 CORE_ONLY = os.environ.get('VDC_CORE_ONLY') == '1'
 

@@ -9,7 +9,7 @@
    background load of ``vdc_testing.load``, then under the load at the rig's priorities:
    the recorder with ``config/realtime.yaml`` (SCHED_FIFO 1, as the launch file's
    ``realtime:=true``) and the publisher at SCHED_FIFO 50 (the controller's), first with
-   the kernel's default socket buffers (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``), then with
+   the kernel's default socket buffers (Fast DDS's builtin UDPv4, no profile), then with
    config/dds.env's (the suite's: 4 MiB), in one run.
 2. Writers alone, same messages from memory: rosbags' writer (what the recorder uses) and
    mcap_ros2.writer (the baseline), each writing N messages to an MCAP file.
@@ -127,23 +127,32 @@ def writers(tmp: Path) -> tuple[float, float]:
 GOAL = 20000.0  # [msg/s] issue 12
 
 
-def ladder(tmp: Path, rig: bool = False, transports: str | None = None
+#: The kernel's default socket buffers: Fast DDS's builtin UDP transport without the
+#: suite's profile (config/fastdds.xml).
+DEFAULT_BUFFERS = {'FASTRTPS_DEFAULT_PROFILES_FILE': None, 'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+
+
+def ladder(tmp: Path, rig: bool = False, environment: dict[str, str | None] | None = None
            ) -> tuple[list[tuple[float, float, int, int, bool]], float]:
     """Double the rate until a loss, then bisect three times; (rows, best lossless rate).
 
-    ``transports``: FASTDDS_BUILTIN_TRANSPORTS of the recorder and the publisher for this
+    ``environment``: variables set (None: removed) for the recorder and the publisher of this
     ladder (default: the environment's, config/dds.env through tools/rosenv).
     """
-    saved = os.environ.get('FASTDDS_BUILTIN_TRANSPORTS')
-    if transports is not None:
-        os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = transports
+    saved = {name: os.environ.get(name) for name in environment or {}}
+    for name, value in (environment or {}).items():
+        if value is None:
+            os.environ.pop(name, None)
+        else:
+            os.environ[name] = value
     try:
         return _ladder(tmp, rig)
     finally:
-        if saved is None:
-            os.environ.pop('FASTDDS_BUILTIN_TRANSPORTS', None)
-        else:
-            os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = saved
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def _ladder(tmp: Path, rig: bool) -> tuple[list[tuple[float, float, int, int, bool]], float]:
@@ -182,7 +191,7 @@ def main() -> int:
             results['under load'] = ladder(Path(tmp) / 'load')
             if fifo_allowed():
                 results['under load, rig priorities, default socket buffers'] = ladder(
-                    Path(tmp) / 'rig_default', rig=True, transports='UDPv4')
+                    Path(tmp) / 'rig_default', rig=True, environment=DEFAULT_BUFFERS)
                 results['under load, rig priorities'] = ladder(Path(tmp) / 'rig', rig=True)
             else:
                 print('SCHED_FIFO refused here: no row at the rig priorities')

@@ -256,7 +256,7 @@ def generate_launch_description() -> LaunchDescription:
             condition=IfCondition(LaunchConfiguration('robot_state_publisher'))),
             'robot_state_publisher'),
     ])
-    # config/dds.env: UDP only (a killed subscriber must not stall a publisher,
-    # docs/faults.md), with larger socket buffers.
+    # config/dds.env: the Fast DDS profile config/fastdds.xml, UDP only (a killed subscriber
+    # must not stall a publisher, docs/faults.md) with larger socket buffers.
     dds = [SetEnvironmentVariable(name, value) for name, value in dds_environment().items()]
     return LaunchDescription([*args, *dds, nodes])

@@ -322,3 +322,34 @@ def test_a_bad_realtime_setting_stops_the_node_naming_it():
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=30)
     assert result.returncode == 2
     assert 'realtime.priority = 100' in result.stderr, result.stderr
+
+
+def test_nodes_run_on_udp_only_with_the_profile_s_socket_buffers(tmp_path):
+    """config/fastdds_localhost.xml reaches the nodes: no shared memory, 4 MiB sockets.
+
+    Under ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (the tests' setting before) rmw_fastrtps
+    added its shared-memory transport, and a publisher to a SIGKILLed subscriber blocked for
+    seconds (docs/realtime.md). Fast DDS 2.14 names its threads by transport (``dds.shm.*``
+    for shared memory, ``dds.udp.<port>`` for a UDP receiver).
+    """
+    g = graph.Graph()
+    g.start('trajectory', graph.node_command('trajectory', {'mode': 'realtime'}), tmp_path)
+    try:
+        deadline = time.monotonic() + 30.0
+        while 'reference' not in g.logs['trajectory'].read_text() \
+                and time.monotonic() < deadline:
+            time.sleep(0.2)
+        pid = g.processes['trajectory'].pid
+        names = {(Path(f'/proc/{pid}/task') / t / 'comm').read_text().strip()
+                 for t in os.listdir(f'/proc/{pid}/task')}
+        sockets = subprocess.run(['ss', '-uampn'], capture_output=True, text=True,
+                                 timeout=10).stdout.splitlines()
+    finally:
+        g.stop()
+    assert any(n.startswith('dds.udp.') for n in names), names
+    assert not any(n.startswith('dds.shm') for n in names), names
+    receive = [int(sockets[i + 1].split(',rb')[1].split(',')[0])
+               for i, line in enumerate(sockets[:-1]) if f'pid={pid},' in line]
+    assert receive and max(receive) >= 4 << 20, receive  # the kernel doubles what is asked
+    addresses = {line.split()[3].rsplit(':', 1)[0] for line in sockets if f'pid={pid},' in line}
+    assert addresses <= {'127.0.0.1', '0.0.0.0', '239.255.0.1'}, addresses  # loopback only

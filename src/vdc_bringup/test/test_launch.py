@@ -88,15 +88,16 @@ def test_rosenv_exports_config_dds_env_unless_the_caller_set_it():
     from vdc_experiments.config import dds_environment
 
     rosenv = Path(__file__).resolve().parents[3] / 'tools' / 'rosenv'
-    script = 'print(__import__("os").environ["FASTDDS_BUILTIN_TRANSPORTS"])'
+    name = 'FASTRTPS_DEFAULT_PROFILES_FILE'
+    script = f'print(__import__("os").environ["{name}"])'
     env = {k: v for k, v in os.environ.items() if k not in dds_environment()}
     out = subprocess.run([str(rosenv), 'python3', '-c', script], env=env, capture_output=True,
                          text=True, check=True).stdout.strip()
-    assert out == dds_environment()['FASTDDS_BUILTIN_TRANSPORTS']
-    env['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv6'
+    assert out == dds_environment()[name]  # the same absolute path as the launch file's
+    env[name] = '/elsewhere/profile.xml'
     out = subprocess.run([str(rosenv), 'python3', '-c', script], env=env, capture_output=True,
                          text=True, check=True).stdout.strip()
-    assert out == 'UDPv6'
+    assert out == '/elsewhere/profile.xml'
 
 
 def launch_tree() -> ast.Module:

@@ -1,6 +1,8 @@
 """Parameter files: they load, name a source for every value, and bad files fail clearly."""
 
+import os
 import re
+from pathlib import Path
 
 import pytest
 
@@ -88,12 +90,50 @@ def test_bad_common_file_is_named(tmp_path):
                                     common=tmp_path / 'missing' / 'common.yaml')
 
 
-def test_dds_environment_is_udp_only_with_larger_socket_buffers():
+def profile_transports(path):
+    """The Fast DDS profile's default participant: (builtin transports on, its transports)."""
+    import xml.etree.ElementTree as ET
+
+    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(path).getroot()
+    participant = root.find('d:profiles/d:participant[@is_default_profile="true"]', ns)
+    builtin = participant.findtext('d:rtps/d:useBuiltinTransports', namespaces=ns)
+    ids = [e.text for e in participant.findall('d:rtps/d:userTransports/d:transport_id', ns)]
+    descriptors = {d.findtext('d:transport_id', namespaces=ns): d
+                   for d in root.findall('d:profiles/d:transport_descriptors/'
+                                         'd:transport_descriptor', ns)}
+    out = []
+    for name in ids:
+        d = descriptors[name]
+        out.append({'type': d.findtext('d:type', namespaces=ns),
+                    'send': int(d.findtext('d:sendBufferSize', namespaces=ns)),
+                    'receive': int(d.findtext('d:receiveBufferSize', namespaces=ns)),
+                    'whitelist': [a.text for a in d.findall('d:interfaceWhiteList/d:address',
+                                                            ns)]})
+    return builtin, out
+
+
+def test_dds_environment_names_a_udp_only_profile_with_larger_socket_buffers():
     env = config.dds_environment()
-    transports = env['FASTDDS_BUILTIN_TRANSPORTS']
-    kind, _, options = transports.partition('?')
-    assert kind == 'UDPv4'  # no shared memory (docs/faults.md)
-    assert int(dict(o.split('=') for o in options.split('&'))['sockets_size']) >= 1 << 20
+    profile = Path(env['FASTRTPS_DEFAULT_PROFILES_FILE'])
+    assert profile.is_absolute() and profile == config.CONFIG_DIR.resolve() / 'fastdds.xml'
+    assert 'FASTDDS_BUILTIN_TRANSPORTS' not in env  # the profile decides (dds.env says why)
+    builtin, transports = profile_transports(profile)
+    assert builtin == 'false'  # no shared memory (docs/faults.md)
+    assert [t['type'] for t in transports] == ['UDPv4']
+    assert transports[0]['send'] >= 1 << 20 and transports[0]['receive'] >= 1 << 20
+    assert transports[0]['whitelist'] == []  # a rig's graph may span hosts
+
+
+def test_the_localhost_profile_is_the_profile_on_loopback_only():
+    """What the tests use (conftest.py): fastdds.xml plus the loopback whitelist."""
+    builtin, transports = profile_transports(config.CONFIG_DIR / 'fastdds.xml')
+    local_builtin, local = profile_transports(config.CONFIG_DIR / config.LOCALHOST_PROFILE)
+    assert local_builtin == builtin
+    assert local == [{**t, 'whitelist': ['127.0.0.1']} for t in transports]
+    assert os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(
+        (config.CONFIG_DIR / config.LOCALHOST_PROFILE).resolve())
+    assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] != 'LOCALHOST'
 
 
 def test_dds_environment_names_a_bad_line(tmp_path):
@@ -103,5 +143,8 @@ def test_dds_environment_names_a_bad_line(tmp_path):
         config.dds_environment(path)
     path.write_text('# comment\n\nA_B=x=y\n')
     assert config.dds_environment(path) == {'A_B': 'x=y'}
+    path.write_text('P_FILE=p.xml\nQ_FILE=/abs/q.xml\n')
+    assert config.dds_environment(path) == {'P_FILE': str(tmp_path.resolve() / 'p.xml'),
+                                            'Q_FILE': '/abs/q.xml'}
     with pytest.raises(config.ConfigError, match='missing'):
         config.dds_environment(tmp_path / 'missing')

@@ -36,6 +36,8 @@ CONFIG_DIR = param_files.CONFIG_DIR
 COMMON_FILE = 'common.yaml'
 #: The DDS environment of every node (``dds_environment``; tools/rosenv reads it too).
 DDS_FILE = 'dds.env'
+#: The Fast DDS profile of one host alone (loopback only): the tests' (conftest.py).
+LOCALHOST_PROFILE = 'fastdds_localhost.xml'
 #: Names of the graph-wide parameters of ``common.yaml`` (declared by every node through
 #: ``vdc_ros_common.params.declare_common``); they belong to no node's own settings.
 COMMON_NAMES = ('mode', 'control_period')
@@ -49,6 +51,9 @@ class ConfigError(ValueError):
 
 def dds_environment(path: Path | str | None = None) -> dict[str, str]:
     """The environment variables of ``config/dds.env``: ``NAME=value`` lines, ``#`` comments.
+
+    A relative path in the value of a ``*_FILE`` variable (the Fast DDS profile) is made
+    absolute against the file's directory, as tools/rosenv does.
 
     Raises:
         ConfigError: for a missing file or a line that is not ``NAME=value``.
@@ -66,6 +71,8 @@ def dds_environment(path: Path | str | None = None) -> dict[str, str]:
         name, sep, value = line.partition('=')
         if not sep or not name.isidentifier() or not value:
             raise ConfigError(f'{path}:{number}: expected NAME=value, got {line!r}')
+        if name.endswith('_FILE'):
+            value = str(path.parent.resolve() / value)  # an absolute value stays as it is
         env[name] = value
     return env
 
