@@ -14,6 +14,11 @@ a memory stream, normal priority), adding one lever per row:
 6. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
    ``realtime:=true``: loop 50 with 5's settings, trajectory 45, recorder 1).
 
+Before the graph's rows, idle and under the load: **the platform's floor**, a thread at
+SCHED_FIFO 99 that only sleeps to 1 ms deadlines (``vdc_testing.sleeper``, what cyclictest
+measures), no ROS and nothing else. Its period is what the machine itself delivers; a loop
+cannot beat it.
+
 Rows 4 to 6 use the LeanExecutor.
 
 Figures from the bag: the period and the latency of the controller's status over the
@@ -24,7 +29,10 @@ on (a /controller_status with the sample's stamp). The goal
 0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 4-6.
 """
 
+import json
+import os
 import re
+import subprocess
 import sys
 import tempfile
 from dataclasses import dataclass, field
@@ -48,6 +56,7 @@ class Lever:
     node_params: dict[str, object] = field(default_factory=dict)
     loop_params: dict[str, object] = field(default_factory=dict)
     realtime: bool = False
+    floor: bool = False  # the platform's floor: the sleeper alone, no graph
 
 
 SINGLE = Lever('SingleThreadedExecutor', {'realtime.executor': 'single'})
@@ -60,8 +69,9 @@ LOOP_FREEZE = Lever('+ loop gc.freeze and mlockall', {'realtime.executor': 'lean
                                  'realtime.lock_memory': True})
 ALL_FIFO = Lever('+ every node by role (config/realtime.yaml)',
                  {'realtime.executor': 'lean'}, realtime=True)
-ROWS = [('idle', SINGLE), ('idle', LEAN), ('idle', ALL_FIFO),
-        ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
+FLOOR = Lever('platform floor: SCHED_FIFO 99 sleeper alone', floor=True)
+ROWS = [('idle', FLOOR), ('idle', SINGLE), ('idle', LEAN), ('idle', ALL_FIFO),
+        ('load', FLOOR), ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
         ('load', LOOP_FREEZE), ('load', ALL_FIFO)]
 
 
@@ -78,7 +88,21 @@ def deadman_events(bag: Path) -> int:
     return events
 
 
+def measure_floor() -> dict[str, float]:
+    """``vdc_testing.sleeper`` for DURATION s at SCHED_FIFO 99, in its own process."""
+    out = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds',
+                          str(DURATION), '--priority', '99'], capture_output=True, text=True,
+                         timeout=DURATION + 60, env=dict(os.environ), check=True).stdout
+    r = json.loads(out)
+    nan = float('nan')
+    return {'period_p50': r['period_p50'], 'period_p99': r['period_p99'],
+            'period_max': r['period_max'], 'latency_p99': r['late_p99'], 'deadman': nan,
+            'ticks': nan, 'encoder': nan, 'status': nan}
+
+
 def measure(tmp: Path, lever: Lever) -> dict[str, float]:
+    if lever.floor:
+        return measure_floor()
     bag = tmp / 'rec'
     g = graph.start_realtime('vdc_bsi', DURATION, tmp / 'logs', bag,
                              node_params=lever.node_params, loop_params=lever.loop_params,
@@ -130,10 +154,13 @@ def main() -> int:
     print('  where  lever                                         period p50/p99/max [ms]'
           '  lat p99  dead-man  ticks  in bag: encoder answered  goal')
     for where, lever, r in results:
+        goal = 'floor' if lever.floor else 'met' if meets(r) else 'NOT'
         print(f"  {where:5s}  {lever.label:44s}  {r['period_p50'] * 1e3:5.3f} "
               f"{r['period_p99'] * 1e3:6.3f} {r['period_max'] * 1e3:6.2f}    "
               f"{r['latency_p99'] * 1e3:5.3f}  {r['deadman']:8.0f}  {r['ticks']:5.0f}"
-              f"  {r['encoder']:15.0f} {r['status']:6.0f}  {'met' if meets(r) else 'NOT'}")
+              f"  {r['encoder']:15.0f} {r['status']:6.0f}  {goal}")
+    print('  (floor: the period between the sleeper\'s wakeups; "lat p99" is its wakeup minus '
+          'deadline)')
     return 0
 
 

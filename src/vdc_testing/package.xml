@@ -15,6 +15,7 @@
   <exec_depend>vdc_experiments</exec_depend>
 
   <exec_depend>vdc_common</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
