@@ -12,7 +12,7 @@ a memory stream, normal priority), adding one lever per row:
 4. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
 5. the loop also with ``realtime.gc_freeze`` and ``realtime.lock_memory``;
 6. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
-   ``realtime:=true``: loop 50 with 5's settings, trajectory 45, recorder 1).
+   ``realtime:=true``: loop 50 with 5's settings, trajectory and recorder at nice -10).
 
 Before the graph's rows, idle and under the load: **the platform's floor**, a thread at
 SCHED_FIFO 99 that only sleeps to 1 ms deadlines (``vdc_testing.sleeper``, what cyclictest

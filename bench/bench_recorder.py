@@ -7,7 +7,7 @@
    last lossless rate and the first lossy one: the last lossless rate is the figure. Each
    rate runs 3 s of messages (at least 3000, at most 100000). Idle, then under the
    background load of ``vdc_testing.load``, then under the load at the rig's priorities:
-   the recorder with ``config/realtime.yaml`` (SCHED_FIFO 1, as the launch file's
+   the recorder with ``config/realtime.yaml`` (nice -10, as the launch file's
    ``realtime:=true``) and the publisher at SCHED_FIFO 50 (the controller's), first with
    the kernel's default socket buffers (Fast DDS's builtin UDPv4, no profile), then with
    config/dds.env's (the suite's: 4 MiB), in one run.

@@ -2,9 +2,13 @@
 # file and common.yaml: ros2 launch vdc_bringup thesis_experiment.launch.py mode:=realtime
 # realtime:=true, or --params-file config/realtime.yaml on each ros2 run. SCHED_FIFO needs
 # CAP_SYS_NICE or an rtprio limit; a refused setting gives one WARN and the node runs on.
-# The loop (plant or bridge, and the controller) highest, the trajectory (it feeds the
-# controller every period) just below, the recorder lowest of all but above every
-# normal-priority process. Measured in bench/bench_realtime.py (docs/benchmarks.md). The
+# The loop (plant or bridge, and the controller) at SCHED_FIFO; the trajectory (it feeds the
+# controller every period) and the recorder on the normal scheduler at nice -10, ahead of a
+# normal-priority load but not starving it: with them at SCHED_FIFO too (45 and 1, until
+# issue 12's sixth stop) the FIFO threads took nearly both cores, Linux 6.12+'s fair server
+# then gave the starved load 50 ms a second above every FIFO thread, and 2 of 3 loaded runs
+# stalled the loop 28-56 ms with dead-man events; at nice -10, 0 of 3 (docs/realtime.md,
+# "The fair server"). Measured in bench/bench_realtime.py (docs/benchmarks.md). The
 # executor is every node's default, the suite's LeanExecutor (realtime.executor:
 # docs/realtime.md). The loop nodes also freeze the garbage collector's start-up objects and
 # lock their memory (ros2_control's lock_memory): under the background load, in three runs
@@ -27,7 +31,7 @@ vdc_controller:
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 trajectory_gen:
   ros__parameters:
-    realtime.priority: 45           # [-] SCHED_FIFO; estimate: below the loop, above the recorder
+    realtime.nice: -10              # [-] normal scheduler; estimate, measured: no fair-server stalls (header)
 recorder:
   ros__parameters:
-    realtime.priority: 1            # [-] SCHED_FIFO; estimate: lowest real-time priority, above a normal-priority load
+    realtime.nice: -10              # [-] normal scheduler; estimate, measured with the trajectory's (header)

@@ -317,6 +317,29 @@ def test_realtime_parameters_apply_to_every_thread_of_a_loop_node(tmp_path):
                     if line.startswith('VmLck'))) > 0
 
 
+@pytest.mark.skipif(os.geteuid() != 0, reason='a negative nice needs root or CAP_SYS_NICE')
+def test_realtime_nice_applies_to_every_thread_of_a_node(tmp_path):
+    """realtime.nice: the normal scheduler at a lower nice, the DDS threads included."""
+    g = graph.Graph()
+    g.start('trajectory', graph.node_command('trajectory', {
+        'mode': 'realtime', 'realtime.nice': -3}), tmp_path)
+    try:
+        deadline = time.monotonic() + 30.0
+        while 'real time:' not in g.logs['trajectory'].read_text() \
+                and time.monotonic() < deadline:
+            time.sleep(0.2)
+        pid = g.processes['trajectory'].pid
+        tids = [int(t) for t in os.listdir(f'/proc/{pid}/task')]
+        nices = {tid: os.getpriority(os.PRIO_PROCESS, tid) for tid in tids}
+        policies = {tid: os.sched_getscheduler(tid) for tid in tids}
+    finally:
+        g.stop()
+    assert 'real time: nice -3' in g.logs['trajectory'].read_text()
+    assert len(tids) > 3  # the executor and Fast DDS's threads
+    assert set(nices.values()) == {-3}, nices
+    assert set(policies.values()) == {os.SCHED_OTHER}
+
+
 def test_a_bad_realtime_setting_stops_the_node_naming_it():
     cmd = graph.node_command('plant', {'realtime.priority': 100})
     result = subprocess.run(cmd, capture_output=True, text=True, timeout=30)

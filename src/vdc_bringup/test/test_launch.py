@@ -174,15 +174,22 @@ def test_a_bad_realtime_argument_is_named():
         graph.launch_realtime_file('yes', '/config')
 
 
-def test_the_realtime_file_puts_the_loop_above_the_trajectory_above_the_recorder():
+def test_the_realtime_file_puts_only_the_loop_at_sched_fifo():
+    """The loop at one SCHED_FIFO priority; the trajectory and the recorder at a negative nice.
+
+    Not SCHED_FIFO for those two: with every node's threads at FIFO the background load
+    starved and Linux's fair server stalled the loop (docs/realtime.md, "The fair server").
+    """
     document = yaml.safe_load((graph.config.CONFIG_DIR / graph.REALTIME_FILE).read_text())
-    prio = {node: section['ros__parameters']['realtime.priority']
-            for node, section in document.items()}
-    assert set(prio) == {'hydraulic_plant_sim', 'hardware_bridge', 'vdc_controller',
-                         'trajectory_gen', 'recorder'}
-    loop = {prio['hydraulic_plant_sim'], prio['hardware_bridge'], prio['vdc_controller']}
-    assert len(loop) == 1
-    assert min(loop) > prio['trajectory_gen'] > prio['recorder'] >= 1
+    params = {node: section['ros__parameters'] for node, section in document.items()}
+    assert set(params) == {'hydraulic_plant_sim', 'hardware_bridge', 'vdc_controller',
+                           'trajectory_gen', 'recorder'}
+    loop = {params[n]['realtime.priority']
+            for n in ('hydraulic_plant_sim', 'hardware_bridge', 'vdc_controller')}
+    assert len(loop) == 1 and min(loop) >= 1
+    for node in ('trajectory_gen', 'recorder'):
+        assert params[node].get('realtime.priority', 0) == 0, node
+        assert params[node]['realtime.nice'] < 0, node
 
 
 def resolved(args: list[str], node_name: str, defaults: dict) -> dict:

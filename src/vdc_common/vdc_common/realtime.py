@@ -32,6 +32,8 @@ EXECUTORS = ('single', 'events', 'lean')
 
 #: SCHED_FIFO priorities Linux allows [-].
 PRIORITY_MIN, PRIORITY_MAX = 1, 99
+#: Nice values of the normal scheduler [-].
+NICE_MIN, NICE_MAX = -20, 19
 _MCL_CURRENT, _MCL_FUTURE = 1, 2
 
 
@@ -45,6 +47,11 @@ class RealtimeConfig:
 
     Attributes:
         priority: SCHED_FIFO priority 1..99 for every thread; 0 = the normal scheduler [-].
+        nice: with ``priority`` 0, the nice value of every thread, -20..19 (lower runs
+            first; 0 changes nothing). For a node that must stay ahead of a normal-priority
+            load without starving it: Linux 6.12+ gives starved normal tasks 50 ms a second
+            through its fair server, which then preempts every SCHED_FIFO thread
+            (docs/realtime.md).
         cpus: CPUs the process runs on, e.g. (1,); empty = any [-].
         lock_memory: ``mlockall`` (current and future pages), raising RLIMIT_MEMLOCK first
             when allowed: no page fault in the loop.
@@ -54,6 +61,7 @@ class RealtimeConfig:
     """
 
     priority: int = 0
+    nice: int = 0
     cpus: tuple[int, ...] = ()
     lock_memory: bool = False
     freeze_gc: bool = False
@@ -68,6 +76,13 @@ class RealtimeConfig:
         if self.priority != 0 and not PRIORITY_MIN <= self.priority <= PRIORITY_MAX:
             raise RealtimeError(f'realtime.priority = {self.priority}: must be 0 (normal '
                                 f'scheduler) or {PRIORITY_MIN}..{PRIORITY_MAX} (SCHED_FIFO)')
+        if not NICE_MIN <= self.nice <= NICE_MAX:
+            raise RealtimeError(f'realtime.nice = {self.nice}: must be in '
+                                f'{NICE_MIN}..{NICE_MAX}')
+        if self.nice and self.priority:
+            raise RealtimeError(f'realtime.nice = {self.nice} with realtime.priority = '
+                                f'{self.priority}: a nice value applies to the normal '
+                                'scheduler only; set one of them')
         if any(c < 0 for c in self.cpus) or len(set(self.cpus)) != len(self.cpus):
             raise RealtimeError(f'realtime.cpus = {list(self.cpus)}: must be distinct CPU '
                                 'numbers >= 0, or empty for any')
@@ -79,7 +94,8 @@ class RealtimeConfig:
     @property
     def active(self) -> bool:
         """Anything to apply."""
-        return bool(self.priority or self.cpus or self.lock_memory or self.freeze_gc)
+        return bool(self.priority or self.nice or self.cpus or self.lock_memory
+                    or self.freeze_gc)
 
 
 def threads() -> list[int]:
@@ -110,6 +126,14 @@ def apply(config: RealtimeConfig) -> tuple[list[str], list[str]]:
         except OSError as exc:
             refused.append(f'SCHED_FIFO priority {config.priority} refused ({exc.strerror}): '
                            'needs CAP_SYS_NICE or an rtprio limit (docs/benchmarks.md)')
+    if config.nice:
+        try:
+            for tid in threads():
+                os.setpriority(os.PRIO_PROCESS, tid, config.nice)  # Linux: per thread
+            done.append(f'nice {config.nice}')
+        except OSError as exc:
+            refused.append(f'nice {config.nice} refused ({exc.strerror}): a negative value '
+                           'needs CAP_SYS_NICE or an RLIMIT_NICE limit')
     if config.lock_memory:
         message = _lock_memory()
         (refused if 'refused' in message else done).append(message)

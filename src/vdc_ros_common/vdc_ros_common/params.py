@@ -36,7 +36,7 @@ from rclpy.parameter import Parameter
 from vdc_common.modes import Mode, ModeError
 from vdc_common.param_files import parameter_sources
 from vdc_common.ranges import Range
-from vdc_common.realtime import PRIORITY_MAX, RealtimeConfig, RealtimeError
+from vdc_common.realtime import NICE_MAX, NICE_MIN, PRIORITY_MAX, RealtimeConfig, RealtimeError
 
 
 class ParameterError(ValueError):
@@ -293,10 +293,12 @@ def declare_common(node: Node) -> tuple[Mode, float]:
 
 
 REALTIME_PRIORITY = Range(0, PRIORITY_MAX, unit='-')
+REALTIME_NICE = Range(NICE_MIN, NICE_MAX, unit='-')
 #: The real-time settings of every node of the graph (plant, bridge, controller, trajectory,
 #: recorder): ``realtime.*``.
 _REALTIME = RealtimeConfig()  # the defaults' one source
 REALTIME_DEFAULTS: dict[str, Any] = {'realtime.priority': _REALTIME.priority,
+                                     'realtime.nice': _REALTIME.nice,
                                      'realtime.cpu_affinity': '',
                                      'realtime.lock_memory': _REALTIME.lock_memory,
                                      'realtime.gc_freeze': _REALTIME.freeze_gc,
@@ -304,6 +306,8 @@ REALTIME_DEFAULTS: dict[str, Any] = {'realtime.priority': _REALTIME.priority,
 REALTIME_DESCRIPTIONS = {
     'realtime.priority': 'SCHED_FIFO priority of every thread, 1..99; 0 = normal scheduler '
                          '(needs CAP_SYS_NICE; refused: one WARN, runs on) [-]',
+    'realtime.nice': 'with realtime.priority 0: nice value of every thread, -20..19 (negative '
+                     'needs CAP_SYS_NICE; refused: one WARN, runs on) [-]',
     'realtime.cpu_affinity': 'CPUs to run on: 1, [0, 1] or "0,1"; empty = any [-]',
     'realtime.lock_memory': 'mlockall after start-up: no page faults in the loop [-]',
     'realtime.gc_freeze': 'gc.freeze() after start-up [-]',
@@ -322,7 +326,8 @@ def declare_realtime(node: Node) -> RealtimeConfig:
     """
     fixed = {k: v for k, v in REALTIME_DEFAULTS.items() if k != 'realtime.cpu_affinity'}
     values = declare_tree(node, fixed, REALTIME_DESCRIPTIONS,
-                          ranges={'realtime.priority': REALTIME_PRIORITY},
+                          ranges={'realtime.priority': REALTIME_PRIORITY,
+                                  'realtime.nice': REALTIME_NICE},
                           read_only=tuple(fixed))
     # CPUs as ROS users type them: 1 (an integer), [0, 1] or "0,1".
     name = 'realtime.cpu_affinity'
@@ -340,7 +345,8 @@ def declare_realtime(node: Node) -> RealtimeConfig:
         raise ParameterError(f'{name} = {value!r}: must be a CPU number, a list of them or '
                              '"0,1"') from None
     try:
-        return RealtimeConfig(priority=int(values['realtime.priority']), cpus=cpus,
+        return RealtimeConfig(priority=int(values['realtime.priority']),
+                              nice=int(values['realtime.nice']), cpus=cpus,
                               lock_memory=bool(values['realtime.lock_memory']),
                               freeze_gc=bool(values['realtime.gc_freeze']),
                               executor=str(values['realtime.executor'])).validate()
