@@ -34,4 +34,4 @@ trajectory_gen:
     realtime.nice: -10              # [-] normal scheduler; estimate, measured: no fair-server stalls (header)
 recorder:
   ros__parameters:
-    realtime.nice: -10              # [-] normal scheduler; estimate, measured with the trajectory's (header)
+    realtime.nice: -10              # [-] normal scheduler; estimate, measured with the trajectory's (header); lossless at 22 000 msg/s under the load (bench_recorder.py)
