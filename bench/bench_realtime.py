@@ -30,7 +30,6 @@ on (a /controller_status with the sample's stamp). The goal
 """
 
 import json
-import os
 import re
 import subprocess
 import sys
@@ -92,7 +91,7 @@ def measure_floor() -> dict[str, float]:
     """``vdc_testing.sleeper`` for DURATION s at SCHED_FIFO 99, in its own process."""
     out = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds',
                           str(DURATION), '--priority', '99'], capture_output=True, text=True,
-                         timeout=DURATION + 60, env=dict(os.environ), check=True).stdout
+                         timeout=DURATION + 60, check=True).stdout
     r = json.loads(out)
     nan = float('nan')
     return {'period_p50': r['period_p50'], 'period_p99': r['period_p99'],

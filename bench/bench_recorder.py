@@ -139,20 +139,22 @@ def ladder(tmp: Path, rig: bool = False, environment: dict[str, str | None] | No
     ``environment``: variables set (None: removed) for the recorder and the publisher of this
     ladder (default: the environment's, config/dds.env through tools/rosenv).
     """
-    saved = {name: os.environ.get(name) for name in environment or {}}
-    for name, value in (environment or {}).items():
+    saved = set_environment(environment or {})
+    try:
+        return _ladder(tmp, rig)
+    finally:
+        set_environment(saved)
+
+
+def set_environment(values: dict[str, str | None]) -> dict[str, str | None]:
+    """Set each variable (None: remove it); return the values they had before."""
+    before = {name: os.environ.get(name) for name in values}
+    for name, value in values.items():
         if value is None:
             os.environ.pop(name, None)
         else:
             os.environ[name] = value
-    try:
-        return _ladder(tmp, rig)
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+    return before
 
 
 def _ladder(tmp: Path, rig: bool) -> tuple[list[tuple[float, float, int, int, bool]], float]:

@@ -190,9 +190,7 @@ def test_replay_that_waits_for_subscribers_says_for_which(recorded, tmp_path):
         'bag': str(recorded), 'wait_for_subscribers': 1, 'topics': ['/encoder', '/pressures']}),
         tmp_path)
     try:
-        deadline = time.monotonic() + 30.0
-        while 'waiting for' not in g.logs['replay'].read_text() and time.monotonic() < deadline:
-            time.sleep(0.2)
+        g.wait_for_log('replay', 'waiting for')
         time.sleep(1.0)
         assert g.processes['replay'].poll() is None  # still waiting, not playing to nobody
     finally:

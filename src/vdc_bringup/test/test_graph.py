@@ -297,10 +297,7 @@ def test_realtime_parameters_apply_to_every_thread_of_a_loop_node(tmp_path):
         'mode': 'realtime', 'realtime.priority': 10, 'realtime.cpu_affinity': 0,
         'realtime.lock_memory': True, 'realtime.gc_freeze': True}), tmp_path)
     try:
-        deadline = time.monotonic() + 30.0
-        while 'real time:' not in g.logs['controller'].read_text() \
-                and time.monotonic() < deadline:
-            time.sleep(0.2)
+        g.wait_for_log('controller', 'real time:')
         pid = g.processes['controller'].pid
         tids = [int(t) for t in os.listdir(f'/proc/{pid}/task')]
         policies = {tid: os.sched_getscheduler(tid) for tid in tids}
@@ -324,10 +321,7 @@ def test_realtime_nice_applies_to_every_thread_of_a_node(tmp_path):
     g.start('trajectory', graph.node_command('trajectory', {
         'mode': 'realtime', 'realtime.nice': -3}), tmp_path)
     try:
-        deadline = time.monotonic() + 30.0
-        while 'real time:' not in g.logs['trajectory'].read_text() \
-                and time.monotonic() < deadline:
-            time.sleep(0.2)
+        g.wait_for_log('trajectory', 'real time:')
         pid = g.processes['trajectory'].pid
         tids = [int(t) for t in os.listdir(f'/proc/{pid}/task')]
         nices = {tid: os.getpriority(os.PRIO_PROCESS, tid) for tid in tids}
@@ -358,10 +352,7 @@ def test_nodes_run_on_udp_only_with_the_profile_s_socket_buffers(tmp_path):
     g = graph.Graph()
     g.start('trajectory', graph.node_command('trajectory', {'mode': 'realtime'}), tmp_path)
     try:
-        deadline = time.monotonic() + 30.0
-        while 'reference' not in g.logs['trajectory'].read_text() \
-                and time.monotonic() < deadline:
-            time.sleep(0.2)
+        g.wait_for_log('trajectory', 'reference')
         pid = g.processes['trajectory'].pid
         names = {(Path(f'/proc/{pid}/task') / t / 'comm').read_text().strip()
                  for t in os.listdir(f'/proc/{pid}/task')}

@@ -327,6 +327,15 @@ class Graph:
             time.sleep(0.05)
         raise GraphError(f'{run} did not finish within {timeout:g} s:\n' + self.tail(run))
 
+    def wait_for_log(self, name: str, text: str, timeout: float = 30.0) -> bool:
+        """Wait until a process's log contains ``text``; False if ``timeout`` s pass first."""
+        deadline = time.monotonic() + timeout
+        while text not in self.logs[name].read_text(errors='replace'):
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.2)
+        return True
+
     def tail(self, name: str, lines: int = 20) -> str:
         """Last lines of a process's log."""
         text = self.logs[name].read_text(errors='replace') if name in self.logs else ''

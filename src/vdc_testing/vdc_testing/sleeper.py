@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-NS_PER_S = 1_000_000_000
+from vdc_common.units import NS_PER_S
 
 
 class SleeperError(ValueError):
