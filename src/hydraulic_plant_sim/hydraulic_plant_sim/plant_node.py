@@ -145,6 +145,7 @@ class PlantSimNode(RangedParameters, Node):
         initial_angle = float(values.pop('sim.initial_angle'))
         params = PlantParams.from_mapping(values)
         self.plant = HydraulicPlant(params, theta0=initial_angle, period=self.period)
+        self.plant.warm_up()  # not in the first real-time tick
         self.period_ns = period_ns(self.period)
         self.ticks = int(round(duration / self.period)) if duration > 0.0 else 0
         self.duration = duration  # [s] real time: of wall time, whatever the tick rate

@@ -65,6 +65,16 @@ class HydraulicPlant:
         model.rk4_integrate(self.x, float(u), self._p, float(dt), substeps)
         self.t += dt
 
+    def warm_up(self) -> None:
+        """Compile the integrator before a real-time loop's first period; the state is kept.
+
+        numba compiles the kernel (or loads it from its cache) on its first call: 0.2-0.4 s
+        here, which would otherwise be the first period's overrun. This runs one period on
+        a scratch copy of the state.
+        """
+        substeps = model.substeps_for(self._period, self.params.max_substep)
+        model.rk4_integrate(self.x.copy(), 0.0, self._p, self._period, substeps)
+
     def measure(self) -> Measurement:
         """Sample the encoder and the three pressure transmitters."""
         x = self.x

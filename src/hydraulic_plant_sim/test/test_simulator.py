@@ -56,3 +56,17 @@ def test_shaft_torque_at_rest_holds_the_arm_against_gravity(params):
     assert plant.shaft_torque == pytest.approx(expected, rel=1e-6)
     assert HydraulicPlant(params, theta0=params.hanging_angle).shaft_torque == pytest.approx(
         0.0, abs=1e-6)
+
+
+def test_warm_up_keeps_the_state_and_the_trajectory(params):
+    """A warmed-up plant integrates exactly as one that was not."""
+    cold, warm = HydraulicPlant(params, theta0=0.2), HydraulicPlant(params, theta0=0.2)
+    cold.step(1.5)
+    warm.step(1.5)
+    x, t = warm.x.copy(), warm.t
+    warm.warm_up()
+    np.testing.assert_array_equal(warm.x, x)
+    assert warm.t == t
+    for plant in (cold, warm):
+        plant.step(-2.0)
+    np.testing.assert_array_equal(warm.x, cold.x)
