@@ -5,7 +5,8 @@ background load. Each row is a 20 s real-time run of ``vdc_bsi`` through
 ``vdc_bringup.graph.start_bridge`` (controller, trajectory, bridge, emulator; no recorder),
 side by side in one run: idle, then under ``vdc_testing.load``; at normal priority, then
 with the loop's two ends (bridge, controller) as ``config/realtime.yaml`` sets them
-(SCHED_FIFO 50, gc.freeze, mlockall) and the emulator at SCHED_FIFO 60: on a rig the
+(SCHED_FIFO 50, gc.freeze, mlockall, the CPU latency limit; read from the file) and the
+emulator at SCHED_FIFO 60: on a rig the
 target is a board of its own, which the PC's load does not slow down. The figures are the
 bridge's last ``bridge_status`` (dead-man events, samples accepted, dropped as late, lost)
 and the emulator's own summary line (periods, commands applied, its dead-man events, the
@@ -21,6 +22,7 @@ import time
 from pathlib import Path
 
 from vdc_bringup import graph
+from vdc_experiments import config
 from vdc_interfaces.msg import BridgeStatus
 from vdc_testing.load import BackgroundLoad
 from vdc_testing.probe_node import Probe
@@ -29,8 +31,14 @@ DURATION = 20.0
 PORTS = (46301, 46302)
 
 
-LOOP = {'realtime.priority': 50, 'realtime.gc_freeze': True, 'realtime.lock_memory': True}
 TARGET_PRIORITY = 60
+
+
+def rig_settings(node: str) -> dict[str, object]:
+    """The ``realtime.*`` settings ``config/realtime.yaml`` gives ``node`` (the bridge's)."""
+    values = config.load_node_parameters(config.CONFIG_DIR / graph.REALTIME_FILE, node,
+                                         common=None)
+    return {k: v for k, v in values.items() if k.startswith('realtime.')}
 
 
 def measure(tmp: Path, rig: bool) -> dict[str, float]:
@@ -39,7 +47,8 @@ def measure(tmp: Path, rig: bool) -> dict[str, float]:
     status: list[BridgeStatus] = []
     probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
     g = graph.start_bridge('vdc_bsi', DURATION, tmp / 'logs', None, mode='realtime',
-                           ports=PORTS, loop_params=LOOP if rig else None,
+                           ports=PORTS, loop_params=rig_settings('hardware_bridge') if rig
+                           else None,
                            target_priority=TARGET_PRIORITY if rig else 0)
     try:
         g.wait('emulator', timeout=DURATION + 60.0)

@@ -11,13 +11,18 @@ a memory stream, normal priority), adding one lever per row:
 3. the suite's LeanExecutor (``lean``, the default) for every node;
 4. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
 5. the loop also with ``realtime.gc_freeze`` and ``realtime.lock_memory``;
-6. every node at SCHED_FIFO by its role (``config/realtime.yaml``, the launch file's
-   ``realtime:=true``: loop 50 with 5's settings, trajectory and recorder at nice -10).
+6. every node by its role (``config/realtime.yaml``, the launch file's ``realtime:=true``:
+   loop at SCHED_FIFO 50 with 5's settings, trajectory and recorder at nice -10), first
+   without the file's two wakeup levers (``realtime.cpu_latency: -1``, and the plant
+   sleeping to its 1 kHz timer: ``realtime.spin_margin: 0``), then with the CPU latency
+   limit of 0 (idle CPUs poll), then as the file sets it: also the plant busy-waits the
+   last ``spin_margin`` before each tick.
 
 Before the graph's rows, idle and under the load: **the platform's floor**, a thread at
 SCHED_FIFO 99 that only sleeps to 1 ms deadlines (``vdc_testing.sleeper``, what cyclictest
-measures), no ROS and nothing else. Its period is what the machine itself delivers; a loop
-cannot beat it.
+measures), no ROS and nothing else; then the same thread as the plant runs, with the CPUs'
+wakeup latency limited to 0 and a busy wait for the last 0.3 ms before each deadline. Its
+period is what the machine itself delivers; a loop cannot beat it.
 
 Rows 4 to 6 use the LeanExecutor.
 
@@ -56,6 +61,9 @@ class Lever:
     loop_params: dict[str, object] = field(default_factory=dict)
     realtime: bool = False
     floor: bool = False  # the platform's floor: the sleeper alone, no graph
+    floor_spin: float = 0.0  # [s] the sleeper busy-waits this long before each deadline
+    floor_latency: int = -1  # [us] the sleeper holds /dev/cpu_dma_latency at this
+    plant_params: dict[str, object] = field(default_factory=dict)
 
 
 SINGLE = Lever('SingleThreadedExecutor', {'realtime.executor': 'single'})
@@ -66,12 +74,20 @@ LOOP_FIFO = Lever(f'+ loop at SCHED_FIFO {PRIORITY}', {'realtime.executor': 'lea
 LOOP_FREEZE = Lever('+ loop gc.freeze and mlockall', {'realtime.executor': 'lean'},
                     loop_params={'realtime.priority': PRIORITY, 'realtime.gc_freeze': True,
                                  'realtime.lock_memory': True})
-ALL_FIFO = Lever('+ every node by role (config/realtime.yaml)',
+ROLE_BASE = Lever('+ every node by role, no wakeup levers', {'realtime.executor': 'lean'},
+                  loop_params={'realtime.cpu_latency': -1}, realtime=True,
+                  plant_params={'realtime.spin_margin': 0.0})
+ROLE_QOS = Lever('+ CPU latency limit 0 (idle CPUs poll)', {'realtime.executor': 'lean'},
+                 realtime=True, plant_params={'realtime.spin_margin': 0.0})
+ALL_FIFO = Lever('+ plant spins to its tick (config/realtime.yaml)',
                  {'realtime.executor': 'lean'}, realtime=True)
 FLOOR = Lever('platform floor: SCHED_FIFO 99 sleeper alone', floor=True)
-ROWS = [('idle', FLOOR), ('idle', SINGLE), ('idle', LEAN), ('idle', ALL_FIFO),
-        ('load', FLOOR), ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
-        ('load', LOOP_FREEZE), ('load', ALL_FIFO)]
+FLOOR_RIG = Lever('floor, as the plant: CPU latency 0, spin 0.3 ms', floor=True,
+                  floor_spin=3e-4, floor_latency=0)
+ROWS = [('idle', FLOOR), ('idle', FLOOR_RIG), ('idle', SINGLE), ('idle', LEAN),
+        ('idle', ROLE_BASE), ('idle', ALL_FIFO), ('load', FLOOR), ('load', FLOOR_RIG),
+        ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
+        ('load', LOOP_FREEZE), ('load', ROLE_BASE), ('load', ROLE_QOS), ('load', ALL_FIFO)]
 
 
 def deadman_events(bag: Path) -> int:
@@ -87,11 +103,12 @@ def deadman_events(bag: Path) -> int:
     return events
 
 
-def measure_floor() -> dict[str, float]:
+def measure_floor(lever: Lever) -> dict[str, float]:
     """``vdc_testing.sleeper`` for DURATION s at SCHED_FIFO 99, in its own process."""
     out = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds',
-                          str(DURATION), '--priority', '99'], capture_output=True, text=True,
-                         timeout=DURATION + 60, check=True).stdout
+                          str(DURATION), '--priority', '99', '--spin', str(lever.floor_spin),
+                          '--cpu-latency', str(lever.floor_latency)], capture_output=True,
+                         text=True, timeout=DURATION + 60, check=True).stdout
     r = json.loads(out)
     nan = float('nan')
     return {'period_p50': r['period_p50'], 'period_p99': r['period_p99'],
@@ -101,11 +118,11 @@ def measure_floor() -> dict[str, float]:
 
 def measure(tmp: Path, lever: Lever) -> dict[str, float]:
     if lever.floor:
-        return measure_floor()
+        return measure_floor(lever)
     bag = tmp / 'rec'
     g = graph.start_realtime('vdc_bsi', DURATION, tmp / 'logs', bag,
                              node_params=lever.node_params, loop_params=lever.loop_params,
-                             realtime=lever.realtime)
+                             realtime=lever.realtime, plant_params=lever.plant_params)
     g.wait('plant', timeout=DURATION + 60)
     ticks = int(re.findall(r'run complete: (\d+) ticks', g.logs['plant'].read_text())[-1])
     g.stop()

@@ -5,6 +5,7 @@ Needs the built workspace and the ROS environment (``make test`` provides both).
 
 import os
 import signal
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -332,6 +333,41 @@ def test_realtime_nice_applies_to_every_thread_of_a_node(tmp_path):
     assert len(tids) > 3  # the executor and Fast DDS's threads
     assert set(nices.values()) == {-3}, nices
     assert set(policies.values()) == {os.SCHED_OTHER}
+
+
+@pytest.mark.skipif(not os.access('/dev/cpu_dma_latency', os.W_OK), reason='needs root')
+def test_realtime_cpu_latency_holds_while_the_node_runs(tmp_path):
+    """realtime.cpu_latency: the system's PM QoS limit while the node runs, and after it."""
+    def system_limit() -> int:
+        with open('/dev/cpu_dma_latency', 'rb') as f:
+            return struct.unpack('=i', f.read(4))[0]
+
+    before = system_limit()
+    g = graph.Graph()
+    g.start('plant', graph.node_command('plant', {
+        'mode': 'realtime', 'realtime.cpu_latency': 3, 'realtime.spin_margin': 0.0003}),
+        tmp_path)
+    try:
+        g.wait_for_log('plant', 'real time:')
+        during = system_limit()
+    finally:
+        g.stop()
+    assert 'real time: CPU latency limit 3 us' in g.logs['plant'].read_text()
+    assert during == min(3, before)
+    assert system_limit() == before
+
+
+@pytest.mark.parametrize('setting, words', [
+    ({'realtime.spin_margin': 0.002}, 'realtime.spin_margin'),
+    ({'realtime.spin_margin': 0.0003, 'realtime.executor': 'single'},
+     "realtime.spin_margin = 0.0003 s with realtime.executor = 'single'"),
+    ({'realtime.cpu_latency': -5}, 'realtime.cpu_latency'),
+])
+def test_a_bad_wakeup_setting_stops_the_node_naming_it(setting, words):
+    result = subprocess.run(graph.node_command('plant', setting), capture_output=True,
+                            text=True, timeout=30)
+    assert result.returncode == 2
+    assert words in result.stderr, result.stderr
 
 
 def test_a_bad_realtime_setting_stops_the_node_naming_it():

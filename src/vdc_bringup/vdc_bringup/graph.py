@@ -472,11 +472,13 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
                    group: bool = False, namespace: str = '',
                    loop_params: dict[str, object] | None = None,
                    node_params: dict[str, object] | None = None,
-                   realtime: bool = False) -> Graph:
+                   realtime: bool = False,
+                   plant_params: dict[str, object] | None = None) -> Graph:
     """Start the graph on the wall clock (1 kHz plant loop), recorder first if ``bag``.
 
     ``loop_params``: parameters for the plant and the controller (the loop).
     ``node_params``: parameters for every node (``loop_params`` win for the loop).
+    ``plant_params``: parameters for the plant alone (they win over both).
     ``realtime``: every node with ``config/realtime.yaml`` (SCHED_FIFO by role), as the
     launch file's ``realtime:=true`` (``bench_realtime``).
     """
@@ -486,7 +488,8 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
 
     def command(name: str, own: dict[str, object]) -> list[str]:
         loop = (loop_params or {}) if name in ('plant', 'controller') else {}
-        return node_command(name, {**own, **(node_params or {}), **loop}, ros_args=ns,
+        plant = (plant_params or {}) if name == 'plant' else {}
+        return node_command(name, {**own, **(node_params or {}), **loop, **plant}, ros_args=ns,
                             realtime=realtime)
 
     if bag is not None:

@@ -2,10 +2,17 @@
 
 import multiprocessing
 import os
+import struct
 
 import pytest
 
-from vdc_common.realtime import RealtimeConfig, RealtimeError, apply
+from vdc_common.realtime import (
+    CPU_LATENCY_DEVICE,
+    RealtimeConfig,
+    RealtimeError,
+    apply,
+    hold_cpu_latency,
+)
 
 
 def run_in_child(config: RealtimeConfig) -> dict:
@@ -27,8 +34,12 @@ def _child(config: RealtimeConfig) -> dict:
     status = open('/proc/self/status').read()
     locked_kb = int(next(line.split()[1] for line in status.splitlines()
                          if line.startswith('VmLck')))
+    latency = None
+    if config.cpu_latency >= 0 and os.access(CPU_LATENCY_DEVICE, os.R_OK):
+        with open(CPU_LATENCY_DEVICE, 'rb') as f:  # the system's limit while the child runs
+            latency = struct.unpack('=i', f.read(4))[0]
     return {'done': done, 'refused': refused, 'policies': policies, 'nices': nices,
-            'locked_kb': locked_kb,
+            'locked_kb': locked_kb, 'latency': latency,
             'cpus': sorted(os.sched_getaffinity(0)), 'threads': len(policies)}
 
 
@@ -76,7 +87,38 @@ def test_a_refused_setting_is_reported_and_the_process_runs_on():
     (RealtimeConfig(cpus=(-1,)), 'realtime.cpus = [-1]'),
     (RealtimeConfig(executor='multi'), "realtime.executor = 'multi': must be one of single, "
                                        'events'),
+    (RealtimeConfig(spin_margin=-1e-4), 'realtime.spin_margin = -0.0001 s: must be in [0, 0.001]'),
+    (RealtimeConfig(spin_margin=2e-3), 'realtime.spin_margin = 0.002 s: must be in [0, 0.001]'),
+    (RealtimeConfig(spin_margin=float('nan')), 'realtime.spin_margin = nan s'),
+    (RealtimeConfig(cpu_latency=-2), 'realtime.cpu_latency = -2 us: must be -1'),
+    (RealtimeConfig(cpu_latency=2_000_000), 'realtime.cpu_latency = 2000000 us'),
+    (RealtimeConfig(spin_margin=3e-4, executor='single'),
+     "realtime.spin_margin = 0.0003 s with realtime.executor = 'single'"),
 ])
 def test_invalid_settings_are_named(config, words):
     with pytest.raises(RealtimeError, match=words.replace('[', r'\[').replace(']', r'\]')):
         config.validate()
+
+
+def test_a_spin_margin_up_to_one_period_with_the_lean_executor_is_valid():
+    for margin in (0.0, 3e-4, 1e-3):
+        assert RealtimeConfig(spin_margin=margin).validate().spin_margin == margin
+    assert not RealtimeConfig(spin_margin=3e-4).active  # the executor's, nothing to apply
+
+
+@pytest.mark.skipif(not os.access(CPU_LATENCY_DEVICE, os.W_OK), reason='needs root')
+def test_a_cpu_latency_limit_holds_while_the_process_runs_and_ends_with_it():
+    def system_limit() -> int:
+        with open(CPU_LATENCY_DEVICE, 'rb') as f:
+            return struct.unpack('=i', f.read(4))[0]
+
+    before = system_limit()
+    result = run_in_child(RealtimeConfig(cpu_latency=7).validate())
+    assert result['done'] == [f'CPU latency limit 7 us ({CPU_LATENCY_DEVICE} held open)']
+    assert result['latency'] == min(7, before)  # the smallest request applies
+    assert system_limit() == before  # the child exited: its request went with it
+
+
+def test_a_refused_cpu_latency_limit_is_one_line(tmp_path):
+    line = hold_cpu_latency(0, device=tmp_path / 'missing' / 'cpu_dma_latency')
+    assert 'CPU latency limit 0 us refused: No such file or directory' in line

@@ -1,9 +1,13 @@
-"""Real-time settings of a control process: SCHED_FIFO, CPU affinity, mlockall, gc.freeze.
+"""Real-time settings of a process: SCHED_FIFO, affinity, mlockall, gc.freeze, CPU latency.
 
 The levers ros2_control's controller manager gives its 1 kHz loop (``thread_priority``,
 ``cpu_affinity``, ``lock_memory``), for the suite's loop processes (plant or bridge and
 controller), plus Python's own: ``gc.freeze()`` after start-up, so that the collector no
-longer walks the objects created while loading.
+longer walks the objects created while loading. And what cyclictest does by default: hold
+``/dev/cpu_dma_latency`` (Linux PM QoS) at a limit, so that idle CPUs do not enter an idle
+state slower to leave than that; at 0 they poll (on this virtual machine the haltpoll
+driver then keeps the virtual CPU running instead of halting it, and a wakeup no longer
+waits for the host to resume it).
 
 Applied to every thread of the process (``/proc/self/task``), the DDS threads included,
 after the node is built. A setting the system refuses (no CAP_SYS_NICE or rtprio limit, a
@@ -20,6 +24,7 @@ import ctypes.util
 import gc
 import os
 import resource
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,7 +39,14 @@ EXECUTORS = ('single', 'events', 'lean')
 PRIORITY_MIN, PRIORITY_MAX = 1, 99
 #: Nice values of the normal scheduler [-].
 NICE_MIN, NICE_MAX = -20, 19
+#: The longest busy wait before a timer the lean executor allows [s]: one 1 kHz period.
+SPIN_MARGIN_MAX = 1e-3
 _MCL_CURRENT, _MCL_FUTURE = 1, 2
+#: Linux's PM QoS request for the CPUs' wakeup latency: the limit holds while it is open.
+CPU_LATENCY_DEVICE = Path('/dev/cpu_dma_latency')
+#: The largest CPU latency limit accepted [us] (1 s).
+CPU_LATENCY_MAX = 1_000_000
+_held: list[int] = []  # the open PM QoS requests: kept until the process exits
 
 
 class RealtimeError(ValueError):
@@ -58,6 +70,10 @@ class RealtimeConfig:
         freeze_gc: ``gc.collect()`` then ``gc.freeze()``: start-up objects leave the
             collector's generations.
         executor: the rclpy executor the node spins in, one of ``EXECUTORS``.
+        spin_margin: with the ``lean`` executor, how long before each wall-clock timer the
+            node's thread stops sleeping and busy-waits to it, 0..``SPIN_MARGIN_MAX``; the
+            timer's callback then starts on time instead of after the timer interrupt and
+            the CPU's exit from idle (``vdc_ros_common.lean_executor``); 0 = sleep [s].
     """
 
     priority: int = 0
@@ -66,6 +82,8 @@ class RealtimeConfig:
     lock_memory: bool = False
     freeze_gc: bool = False
     executor: str = 'lean'
+    spin_margin: float = 0.0
+    cpu_latency: int = -1
 
     def validate(self) -> RealtimeConfig:
         """Check the values, return self.
@@ -89,13 +107,23 @@ class RealtimeConfig:
         if self.executor not in EXECUTORS:
             raise RealtimeError(f'realtime.executor = {self.executor!r}: must be one of '
                                 + ', '.join(EXECUTORS))
+        if not 0.0 <= self.spin_margin <= SPIN_MARGIN_MAX:  # NaN fails too
+            raise RealtimeError(f'realtime.spin_margin = {self.spin_margin!r} s: must be in '
+                                f'[0, {SPIN_MARGIN_MAX:g}]')
+        if self.spin_margin and self.executor != 'lean':
+            raise RealtimeError(f'realtime.spin_margin = {self.spin_margin:g} s with '
+                                f'realtime.executor = {self.executor!r}: only the lean '
+                                'executor spins to its timers')
+        if not -1 <= self.cpu_latency <= CPU_LATENCY_MAX:
+            raise RealtimeError(f'realtime.cpu_latency = {self.cpu_latency} us: must be -1 '
+                                f'(the system setting) or 0..{CPU_LATENCY_MAX}')
         return self
 
     @property
     def active(self) -> bool:
         """Anything to apply."""
         return bool(self.priority or self.nice or self.cpus or self.lock_memory
-                    or self.freeze_gc)
+                    or self.freeze_gc or self.cpu_latency >= 0)
 
 
 def threads() -> list[int]:
@@ -137,11 +165,37 @@ def apply(config: RealtimeConfig) -> tuple[list[str], list[str]]:
     if config.lock_memory:
         message = _lock_memory()
         (refused if 'refused' in message else done).append(message)
+    if config.cpu_latency >= 0:
+        message = hold_cpu_latency(config.cpu_latency)
+        (refused if 'refused' in message else done).append(message)
     if config.freeze_gc:
         gc.collect()
         gc.freeze()
         done.append(f'gc.freeze ({gc.get_freeze_count()} objects)')
     return done, refused
+
+
+def hold_cpu_latency(microseconds: int, device: Path = CPU_LATENCY_DEVICE) -> str:
+    """Limit the CPUs' idle-exit latency to ``microseconds`` until this process exits.
+
+    Linux keeps a PM QoS request while its file is open and drops it when the process
+    exits, however it exits; the smallest request of all processes applies.
+
+    Returns:
+        One line for the log, with ``refused`` in it when the system refused.
+    """
+    try:
+        fd = os.open(device, os.O_WRONLY | os.O_CLOEXEC)
+    except OSError as exc:
+        return (f'CPU latency limit {microseconds} us refused: {exc.strerror} ({device}; '
+                'needs root)')
+    try:
+        os.write(fd, struct.pack('=i', microseconds))
+    except OSError as exc:
+        os.close(fd)
+        return f'CPU latency limit {microseconds} us refused: {exc.strerror} ({device})'
+    _held.append(fd)
+    return f'CPU latency limit {microseconds} us ({device} held open)'
 
 
 def _lock_memory() -> str:

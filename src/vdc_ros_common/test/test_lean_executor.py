@@ -230,3 +230,53 @@ def test_shutdown_from_another_thread_ends_the_spin(context, spun):
     assert executor.shutdown(timeout_sec=5.0)
     thread.join(timeout=5.0)
     assert not thread.is_alive()
+
+
+def test_with_a_spin_margin_each_timer_is_reached_by_a_busy_wait(context):
+    """spin_margin: the wait ends early and a busy wait meets the timer, every period.
+
+    Each period: one wakeup ends the wait ``spin_margin`` early (nothing ready), the next
+    busy-waits to the timer and runs it. Without the margin: no busy wait, one wakeup.
+    """
+    from rclpy.clock import Clock, ClockType
+
+    def run(margin: float) -> tuple[int, int, int]:
+        node = Node(f'lean_spin_{int(margin * 1e6)}', context=context)
+        calls: list[int] = []
+        node.create_timer(0.005, lambda: calls.append(1),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        executor = LeanExecutor(context=context, spin_margin=margin)
+        executor.add_node(node)
+        spin_until(executor, lambda: len(calls) >= 40)
+        executor.shutdown(timeout_sec=0.0)
+        node.destroy_node()
+        return len(calls), executor.spins, executor.wakeups
+
+    counts = {margin: run(margin) for margin in (0.0, 0.002)}
+    calls, spins, wakeups = counts[0.0]
+    assert spins == 0 and wakeups <= calls + 5
+    calls, spins, wakeups = counts[0.002]
+    assert spins >= calls - 2, counts
+    assert wakeups >= 2 * calls - 3, counts
+
+
+def test_only_running_wall_clock_timers_set_the_spin(context):
+    """Cancelled timers and simulated-time timers say nothing about when to spin."""
+    from rclpy.clock import Clock, ClockType
+    from rclpy.parameter import Parameter
+
+    from vdc_ros_common.lean_executor import wall_timer_due_ns
+
+    node = Node('lean_due', context=context,
+                parameter_overrides=[Parameter('use_sim_time', value=True)])
+    sim = node.create_timer(0.001, lambda: None)  # the node's clock: simulated time
+    assert node.get_clock().ros_time_is_active
+    assert wall_timer_due_ns([sim]) is None
+    steady = node.create_timer(0.5, lambda: None, clock=Clock(clock_type=ClockType.STEADY_TIME))
+    soon = node.create_timer(0.2, lambda: None, clock=Clock(clock_type=ClockType.SYSTEM_TIME))
+    due = wall_timer_due_ns([sim, steady, soon])
+    assert due is not None and 0.1e9 < due <= 0.2e9
+    soon.cancel()
+    due = wall_timer_due_ns([sim, steady, soon])
+    assert due is not None and 0.2e9 < due <= 0.5e9
+    node.destroy_node()

@@ -20,6 +20,16 @@ the log) by at most ``event_period``. Between polls the wait is capped at the ne
 so a node with nothing else to wait for still sees its events. ``event_period=0`` visits
 them on every wakeup, as rclpy does.
 
+**A timer can be met by spinning** (``spin_margin`` > 0, ``realtime.spin_margin``): the wait
+ends ``spin_margin`` before the nearest timer on the wall clock (system or steady time,
+not simulated time) and the rest is a busy wait on the monotonic clock, then a wait of
+zero. The timer's callback then no longer waits for the timer interrupt and for the CPU's
+exit from idle, which on this virtual machine is where the 99th percentile of a sleeping
+thread's lateness comes from: a SCHED_FIFO 99 thread sleeping to 1 ms deadlines woke
+0.08-0.22 ms late (p99) sleeping, 0.00-0.03 ms with 0.3 ms of spin, idle and under the
+background load (docs/realtime.md). The price is the spin's CPU, ``spin_margin`` per timer
+period, on the node's thread.
+
 What it does not do, and where that matters:
 
 * **Callback groups** are not consulted: one thread runs every callback, so a mutually
@@ -45,6 +55,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from rclpy.clock import ClockType
 from rclpy.context import Context
 from rclpy.event_handler import EventHandler
 from rclpy.executors import (
@@ -116,6 +127,23 @@ class _Entities:
         return waitables
 
 
+def wall_timer_due_ns(timers: list[Any]) -> int | None:
+    """Nanoseconds until the nearest timer on the wall clock is due (None: no such timer).
+
+    Cancelled timers and timers on a ROS clock that runs simulated time do not count:
+    their due time says nothing about the wall clock.
+    """
+    due: int | None = None
+    for tmr in timers:
+        clock = tmr.clock
+        if clock.clock_type == ClockType.ROS_TIME and clock.ros_time_is_active:
+            continue
+        left = tmr.handle.time_until_next_call()
+        if left is not None and (due is None or left < due):
+            due = left
+    return due
+
+
 def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
     """How many entities of each kind ``nodes`` have, and which executor guards there are.
 
@@ -136,16 +164,19 @@ class LeanExecutor(Executor):
     """Single-threaded executor with a cached wait set and direct callback calls."""
 
     def __init__(self, *, context: Context | None = None,
-                 event_period: float = EVENT_PERIOD) -> None:
+                 event_period: float = EVENT_PERIOD, spin_margin: float = 0.0) -> None:
         """Build the executor.
 
         Args:
             context: rclpy's (the default context if None).
             event_period: how often the QoS event handlers are checked [s]; 0: on every
                 wakeup.
+            spin_margin: how long before a wall-clock timer is due the wait ends and a
+                busy wait takes over [s]; 0: the wait lasts until the timer.
         """
         super().__init__(context=context)
         self.event_period = event_period
+        self.spin_margin_ns = int(round(spin_margin * _NS_PER_S))
         self._events_due = 0.0  # [s, monotonic] the next QoS event poll
         self._entities: _Entities | None = None
         self._rebuild = True  # wake(): a node created an entity
@@ -156,6 +187,8 @@ class LeanExecutor(Executor):
         #: Wakeups and callbacks run (for the benchmarks) [-].
         self.wakeups = 0
         self.callbacks = 0
+        #: Busy waits run before a timer (``spin_margin``) [-].
+        self.spins = 0
 
     def spin(self) -> None:
         """Run callbacks until the context shuts down or ``shutdown()`` is called."""
@@ -239,6 +272,8 @@ class LeanExecutor(Executor):
         if not poll and entities.has_events:  # wake for the next poll at the latest
             due = max(0, int((self._events_due - now) * _NS_PER_S))
             timeout_ns = due if timeout_ns < 0 else min(timeout_ns, due)
+        if self.spin_margin_ns:
+            timeout_ns = self._spin_to_timer(entities.timers, timeout_ns)
         ws.wait(timeout_ns)
         if self._is_shutdown:
             raise ShutdownException()
@@ -288,6 +323,25 @@ class LeanExecutor(Executor):
                     response = srv.callback(request, srv.srv_type.Response())
                     srv.send_response(response, header)
                     self.callbacks += 1
+
+    def _spin_to_timer(self, timers: list[Any], timeout_ns: int) -> int:
+        """The wait's timeout with ``spin_margin``: end it early, or spin to the timer.
+
+        With the nearest wall-clock timer due in d > 0 [ns] and d within ``timeout_ns``:
+        for d > margin the wait ends at d - margin (the next wakeup comes back here with
+        d <= margin); for d <= margin this busy-waits d on the monotonic clock and the wait
+        is of zero. Otherwise ``timeout_ns`` as it was.
+        """
+        due = wall_timer_due_ns(timers)
+        if due is None or due <= 0 or 0 <= timeout_ns < due:
+            return timeout_ns
+        if due > self.spin_margin_ns:
+            return due - self.spin_margin_ns
+        end = time.monotonic_ns() + due
+        while time.monotonic_ns() < end:
+            pass
+        self.spins += 1
+        return 0
 
     def _take_response(self, cli: Any) -> None:
         """A service response: complete the future of its request (rclpy's ``_take_client``)."""

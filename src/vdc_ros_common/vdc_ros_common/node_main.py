@@ -183,7 +183,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
         config = realtime_config(nodes[0])
         apply_realtime(nodes[0], config)
         kind = config.executor
-        executor = make_executor(kind)
+        executor = make_executor(kind, config.spin_margin)
         for node in nodes:
             executor.add_node(node)
         signals.spinning = True
@@ -233,8 +233,8 @@ def arm_teardown_watchdog(name: str, code: int) -> exit_watchdog.ExitWatchdog | 
         f'node closed (known Fast DDS / rclpy hang); exiting with code {code}; errno')
 
 
-def make_executor(kind: str) -> Executor:
-    """An executor of one of ``vdc_common.realtime.EXECUTORS``."""
+def make_executor(kind: str, spin_margin: float = 0.0) -> Executor:
+    """An executor of one of ``vdc_common.realtime.EXECUTORS`` (``spin_margin``: lean's)."""
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
 
@@ -242,7 +242,7 @@ def make_executor(kind: str) -> Executor:
     if kind == 'lean':
         from vdc_ros_common.lean_executor import LeanExecutor
 
-        return LeanExecutor()
+        return LeanExecutor(spin_margin=spin_margin)
     return SingleThreadedExecutor()
 
 

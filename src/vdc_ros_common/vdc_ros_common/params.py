@@ -36,7 +36,15 @@ from rclpy.parameter import Parameter
 from vdc_common.modes import Mode, ModeError
 from vdc_common.param_files import parameter_sources
 from vdc_common.ranges import Range
-from vdc_common.realtime import NICE_MAX, NICE_MIN, PRIORITY_MAX, RealtimeConfig, RealtimeError
+from vdc_common.realtime import (
+    CPU_LATENCY_MAX,
+    NICE_MAX,
+    NICE_MIN,
+    PRIORITY_MAX,
+    SPIN_MARGIN_MAX,
+    RealtimeConfig,
+    RealtimeError,
+)
 
 
 class ParameterError(ValueError):
@@ -294,6 +302,8 @@ def declare_common(node: Node) -> tuple[Mode, float]:
 
 REALTIME_PRIORITY = Range(0, PRIORITY_MAX, unit='-')
 REALTIME_NICE = Range(NICE_MIN, NICE_MAX, unit='-')
+REALTIME_SPIN_MARGIN = Range(0.0, SPIN_MARGIN_MAX, unit='s')
+REALTIME_CPU_LATENCY = Range(-1, CPU_LATENCY_MAX, unit='us')
 #: The real-time settings of every node of the graph (plant, bridge, controller, trajectory,
 #: recorder): ``realtime.*``.
 _REALTIME = RealtimeConfig()  # the defaults' one source
@@ -302,7 +312,9 @@ REALTIME_DEFAULTS: dict[str, Any] = {'realtime.priority': _REALTIME.priority,
                                      'realtime.cpu_affinity': '',
                                      'realtime.lock_memory': _REALTIME.lock_memory,
                                      'realtime.gc_freeze': _REALTIME.freeze_gc,
-                                     'realtime.executor': _REALTIME.executor}
+                                     'realtime.executor': _REALTIME.executor,
+                                     'realtime.spin_margin': _REALTIME.spin_margin,
+                                     'realtime.cpu_latency': _REALTIME.cpu_latency}
 REALTIME_DESCRIPTIONS = {
     'realtime.priority': 'SCHED_FIFO priority of every thread, 1..99; 0 = normal scheduler '
                          '(needs CAP_SYS_NICE; refused: one WARN, runs on) [-]',
@@ -313,6 +325,11 @@ REALTIME_DESCRIPTIONS = {
     'realtime.gc_freeze': 'gc.freeze() after start-up [-]',
     'realtime.executor': 'executor: lean (vdc_ros_common.lean_executor), single '
                          '(SingleThreadedExecutor) or events (EventsExecutor) [-]',
+    'realtime.spin_margin': 'lean executor: busy-wait this long before each wall-clock timer '
+                            'instead of sleeping to it, 0..0.001; 0 = sleep [s]',
+    'realtime.cpu_latency': 'hold /dev/cpu_dma_latency at this limit while the node runs: '
+                            '0 = idle CPUs poll; -1 = the system setting (needs root; refused: '
+                            'one WARN, runs on) [us]',
 }
 
 
@@ -327,7 +344,9 @@ def declare_realtime(node: Node) -> RealtimeConfig:
     fixed = {k: v for k, v in REALTIME_DEFAULTS.items() if k != 'realtime.cpu_affinity'}
     values = declare_tree(node, fixed, REALTIME_DESCRIPTIONS,
                           ranges={'realtime.priority': REALTIME_PRIORITY,
-                                  'realtime.nice': REALTIME_NICE},
+                                  'realtime.nice': REALTIME_NICE,
+                                  'realtime.spin_margin': REALTIME_SPIN_MARGIN,
+                                  'realtime.cpu_latency': REALTIME_CPU_LATENCY},
                           read_only=tuple(fixed))
     # CPUs as ROS users type them: 1 (an integer), [0, 1] or "0,1".
     name = 'realtime.cpu_affinity'
@@ -349,6 +368,8 @@ def declare_realtime(node: Node) -> RealtimeConfig:
                               nice=int(values['realtime.nice']), cpus=cpus,
                               lock_memory=bool(values['realtime.lock_memory']),
                               freeze_gc=bool(values['realtime.gc_freeze']),
-                              executor=str(values['realtime.executor'])).validate()
+                              executor=str(values['realtime.executor']),
+                              spin_margin=float(values['realtime.spin_margin']),
+                              cpu_latency=int(values['realtime.cpu_latency'])).validate()
     except RealtimeError as exc:
         raise ParameterError(str(exc)) from None

@@ -40,8 +40,16 @@ def test_a_short_run_wakes_once_per_deadline_never_early():
     assert s.late_p99 <= s.late_max
 
 
+def test_spinning_to_the_deadline_never_wakes_early_either():
+    s = measure(0.05, period=1e-3, spin=5e-4)
+    assert s.samples == 50
+    assert s.late_max >= 0.0  # the busy wait ends at the deadline, not before
+
+
 @pytest.mark.parametrize('kwargs', [{'seconds': 0.0}, {'seconds': 1.0, 'period': 0.0},
-                                    {'seconds': 1.0, 'priority': 100}])
+                                    {'seconds': 1.0, 'priority': 100},
+                                    {'seconds': 1.0, 'spin': -1e-4},
+                                    {'seconds': 1.0, 'spin': 2e-3}])
 def test_bad_settings_are_refused(kwargs):
     with pytest.raises(SleeperError):
         measure(**kwargs)
@@ -55,3 +63,8 @@ def test_the_command_line_prints_one_json_line():
     bad = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds', '-1'],
                          capture_output=True, text=True, timeout=60, env=env)
     assert bad.returncode == 2 and 'must be > 0' in bad.stderr
+    if os.access('/dev/cpu_dma_latency', os.W_OK):
+        out = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds', '0.02',
+                              '--spin', '0.0003', '--cpu-latency', '0'], capture_output=True,
+                             text=True, timeout=60, env=env, check=True).stdout
+        assert json.loads(out)['samples'] == 20

@@ -7,11 +7,13 @@ thread, optionally at SCHED_FIFO, sleeps to absolute deadlines on the monotonic 
 the control loop's period in ``bench/bench_realtime.py``; whatever this thread misses (a
 hypervisor descheduling the virtual CPU, a kernel section with preemption off, a timer
 interrupt late), no application can meet. Python's own cost per wakeup is about 20 us here,
-small against the millisecond figures it is read against.
+small against the millisecond figures it is read against. With ``spin`` > 0 it sleeps to
+``spin`` before each deadline and busy-waits the rest, as the plant's executor does with
+``realtime.spin_margin``: what is left is what the wakeup from idle did not cause.
 
 Use it from Python (``measure``) or from a shell, where it prints one JSON line::
 
-    python -m vdc_testing.sleeper --seconds 20 --priority 99
+    python -m vdc_testing.sleeper --seconds 20 --priority 99 [--spin 0.0003] [--cpu-latency 0]
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from vdc_common.realtime import hold_cpu_latency
 from vdc_common.units import NS_PER_S
 
 
@@ -72,31 +75,39 @@ def stats(deadlines_ns: np.ndarray, wakeups_ns: np.ndarray) -> SleeperStats:
                         late_max=float(late.max()), over_3ms=int((period > 3e-3).sum()))
 
 
-def measure(seconds: float, period: float = 1e-3, priority: int = 0) -> SleeperStats:
+def measure(seconds: float, period: float = 1e-3, priority: int = 0,
+            spin: float = 0.0) -> SleeperStats:
     """Sleep to each deadline for ``seconds`` in this thread; SCHED_FIFO ``priority`` if > 0.
 
     A deadline already past when the thread wakes is not skipped: the next wakeup is then
-    immediate, as a control loop that must run every period would be.
+    immediate, as a control loop that must run every period would be. ``spin`` [s]: sleep
+    only to that long before each deadline and busy-wait the rest.
 
     Raises:
-        SleeperError: for a non-positive duration or period, or a priority outside 0..99.
+        SleeperError: for a non-positive duration or period, a priority outside 0..99, or
+            a spin outside [0, period].
         OSError: when the system refuses SCHED_FIFO (no CAP_SYS_NICE or rtprio limit).
     """
     if not seconds > 0.0 or not period > 0.0:
         raise SleeperError(f'seconds = {seconds}, period = {period}: both must be > 0')
     if not 0 <= priority <= 99:
         raise SleeperError(f'priority = {priority}: must be 0 (normal) or 1..99 (SCHED_FIFO)')
+    if not 0.0 <= spin <= period:
+        raise SleeperError(f'spin = {spin}: must be in [0, period = {period}]')
     if priority:
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     step = int(round(period * NS_PER_S))
+    margin = int(round(spin * NS_PER_S))
     count = int(seconds / period)
     deadlines = np.empty(count, dtype=np.int64)
     wakeups = np.empty(count, dtype=np.int64)  # preallocated: no allocation in the loop
     deadline = time.monotonic_ns() + step
     for k in range(count):
         now = time.monotonic_ns()
-        if deadline > now:
-            time.sleep((deadline - now) / NS_PER_S)
+        if deadline - margin > now:
+            time.sleep((deadline - margin - now) / NS_PER_S)
+        while margin and time.monotonic_ns() < deadline:
+            pass
         wakeups[k] = time.monotonic_ns()
         deadlines[k] = deadline
         deadline += step
@@ -110,9 +121,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument('--period', type=float, default=1e-3, help='sleep period [s]')
     parser.add_argument('--priority', type=int, default=0,
                         help='SCHED_FIFO priority, 0 = the normal scheduler')
+    parser.add_argument('--spin', type=float, default=0.0,
+                        help='busy-wait this long before each deadline instead of sleeping [s]')
+    parser.add_argument('--cpu-latency', type=int, default=-1,
+                        help='hold /dev/cpu_dma_latency at this limit during the run, as the '
+                        'nodes realtime.cpu_latency does; -1 = leave it [us]')
     args = parser.parse_args(argv)
+    if args.cpu_latency >= 0:
+        line = hold_cpu_latency(args.cpu_latency)
+        if 'refused' in line:
+            print(f'sleeper: {line}', file=sys.stderr)
+            return 1
     try:
-        result = measure(args.seconds, args.period, args.priority)
+        result = measure(args.seconds, args.period, args.priority, args.spin)
     except SleeperError as exc:
         parser.error(str(exc))
     except OSError as exc:
