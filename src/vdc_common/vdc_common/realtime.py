@@ -39,7 +39,7 @@ EXECUTORS = ('single', 'events', 'lean')
 PRIORITY_MIN, PRIORITY_MAX = 1, 99
 #: Nice values of the normal scheduler [-].
 NICE_MIN, NICE_MAX = -20, 19
-#: The longest busy wait before a timer the lean executor allows [s]: one 1 kHz period.
+#: The longest poll before a timer the lean executor allows [s]: one 1 kHz period.
 SPIN_MARGIN_MAX = 1e-3
 _MCL_CURRENT, _MCL_FUTURE = 1, 2
 #: Linux's PM QoS request for the CPUs' wakeup latency: the limit holds while it is open.
@@ -71,7 +71,7 @@ class RealtimeConfig:
             collector's generations.
         executor: the rclpy executor the node spins in, one of ``EXECUTORS``.
         spin_margin: with the ``lean`` executor, how long before each wall-clock timer the
-            node's thread stops sleeping and busy-waits to it, 0..``SPIN_MARGIN_MAX``; the
+            node's thread stops sleeping and polls up to it, 0..``SPIN_MARGIN_MAX``; the
             timer's callback then starts on time instead of after the timer interrupt and
             the CPU's exit from idle (``vdc_ros_common.lean_executor``); 0 = sleep [s].
     """

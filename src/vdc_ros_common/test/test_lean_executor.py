@@ -233,10 +233,10 @@ def test_shutdown_from_another_thread_ends_the_spin(context, spun):
 
 
 def test_with_a_spin_margin_each_timer_is_reached_by_a_busy_wait(context):
-    """spin_margin: the wait ends early and a busy wait meets the timer, every period.
+    """spin_margin: the wait ends early and zero-timeout polls meet the timer, every period.
 
-    Each period: one wakeup ends the wait ``spin_margin`` early (nothing ready), the next
-    busy-waits to the timer and runs it. Without the margin: no busy wait, one wakeup.
+    Each period: one wakeup ends the wait ``spin_margin`` early (nothing ready), then polls
+    until the timer is due and runs it. Without the margin: no poll, one wakeup a period.
     """
     from rclpy.clock import Clock, ClockType
 
@@ -258,6 +258,48 @@ def test_with_a_spin_margin_each_timer_is_reached_by_a_busy_wait(context):
     calls, spins, wakeups = counts[0.002]
     assert spins >= calls - 2, counts
     assert wakeups >= 2 * calls - 3, counts
+
+
+def test_a_message_arriving_during_the_spin_is_taken_before_the_timer(context):
+    """The poll before a timer takes messages as a sleeping wait would, in time order.
+
+    Timer every 50 ms, spin margin 40 ms (the executor's own bound is the parameter's
+    range); a message published 20 ms after a tick arrives inside the spin window and must
+    be handled before the next tick, not after it.
+    """
+    import threading
+    import time
+
+    from rclpy.clock import Clock, ClockType
+
+    node = Node('lean_spin_order', context=context)
+    pub_node = Node('lean_spin_order_pub', context=context)
+    pub = pub_node.create_publisher(Int64, 'lean_spin_order', 10)
+    order: list[str] = []
+    node.create_subscription(Int64, 'lean_spin_order', lambda m: order.append('msg'), 10)
+    executor = LeanExecutor(context=context, spin_margin=0.04)
+    executor.add_node(node)
+    spin_until(executor, lambda: pub.get_subscription_count() == 1)
+    ticked = threading.Event()
+
+    def on_timer() -> None:
+        order.append('tick')
+        ticked.set()
+
+    node.create_timer(0.05, on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def publish_after_the_first_tick() -> None:
+        ticked.wait(10.0)
+        time.sleep(0.02)
+        pub.publish(Int64(data=1))
+
+    threading.Thread(target=publish_after_the_first_tick, daemon=True).start()
+    spin_until(executor, lambda: order.count('tick') >= 2)
+    executor.shutdown(timeout_sec=0.0)
+    node.destroy_node()
+    pub_node.destroy_node()
+    assert order[:3] == ['tick', 'msg', 'tick'], order
+    assert executor.spins > 0
 
 
 def test_only_running_wall_clock_timers_set_the_spin(context):

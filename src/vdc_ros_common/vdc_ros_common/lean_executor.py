@@ -22,13 +22,14 @@ them on every wakeup, as rclpy does.
 
 **A timer can be met by spinning** (``spin_margin`` > 0, ``realtime.spin_margin``): the wait
 ends ``spin_margin`` before the nearest timer on the wall clock (system or steady time,
-not simulated time) and the rest is a busy wait on the monotonic clock, then a wait of
-zero. The timer's callback then no longer waits for the timer interrupt and for the CPU's
-exit from idle, which on this virtual machine is where the 99th percentile of a sleeping
-thread's lateness comes from: a SCHED_FIFO 99 thread sleeping to 1 ms deadlines woke
-0.08-0.22 ms late (p99) sleeping, 0.00-0.03 ms with 0.3 ms of spin, idle and under the
-background load (docs/realtime.md). The price is the spin's CPU, ``spin_margin`` per timer
-period, on the node's thread.
+not simulated time), and the rest is a busy poll: waits of zero timeout, one after
+another, which take a message arriving meanwhile as a sleeping wait would. The timer's
+callback then no longer waits for the timer interrupt and for the CPU's exit from idle,
+which on this virtual machine is where the 99th percentile of a sleeping thread's
+lateness comes from: a SCHED_FIFO 99 thread sleeping to 1 ms deadlines woke 0.08-0.22 ms
+late (p99) sleeping, 0.00-0.03 ms with 0.3 ms of spin, idle and under the background load
+(docs/realtime.md). The price is the spin's CPU, ``spin_margin`` per timer period, on the
+node's thread.
 
 What it does not do, and where that matters:
 
@@ -171,8 +172,8 @@ class LeanExecutor(Executor):
             context: rclpy's (the default context if None).
             event_period: how often the QoS event handlers are checked [s]; 0: on every
                 wakeup.
-            spin_margin: how long before a wall-clock timer is due the wait ends and a
-                busy wait takes over [s]; 0: the wait lasts until the timer.
+            spin_margin: how long before a wall-clock timer is due the wait ends and
+                zero-timeout polls take over [s]; 0: the wait lasts until the timer.
         """
         super().__init__(context=context)
         self.event_period = event_period
@@ -187,7 +188,7 @@ class LeanExecutor(Executor):
         #: Wakeups and callbacks run (for the benchmarks) [-].
         self.wakeups = 0
         self.callbacks = 0
-        #: Busy waits run before a timer (``spin_margin``) [-].
+        #: Zero-timeout polls made before a timer (``spin_margin``) [-].
         self.spins = 0
 
     def spin(self) -> None:
@@ -325,21 +326,19 @@ class LeanExecutor(Executor):
                     self.callbacks += 1
 
     def _spin_to_timer(self, timers: list[Any], timeout_ns: int) -> int:
-        """The wait's timeout with ``spin_margin``: end it early, or spin to the timer.
+        """The wait's timeout with ``spin_margin``: end it early, or poll up to the timer.
 
         With the nearest wall-clock timer due in d > 0 [ns] and d within ``timeout_ns``:
-        for d > margin the wait ends at d - margin (the next wakeup comes back here with
-        d <= margin); for d <= margin this busy-waits d on the monotonic clock and the wait
-        is of zero. Otherwise ``timeout_ns`` as it was.
+        for d > margin the wait ends at d - margin; for d <= margin the wait is of zero, so
+        that the spin loop comes straight back here (a busy wait that still takes every
+        message arriving meanwhile: the plant's valve command of this period is applied
+        before its tick, as it would be sleeping). Otherwise ``timeout_ns`` as it was.
         """
         due = wall_timer_due_ns(timers)
         if due is None or due <= 0 or 0 <= timeout_ns < due:
             return timeout_ns
         if due > self.spin_margin_ns:
             return due - self.spin_margin_ns
-        end = time.monotonic_ns() + due
-        while time.monotonic_ns() < end:
-            pass
         self.spins += 1
         return 0
 

@@ -325,7 +325,7 @@ REALTIME_DESCRIPTIONS = {
     'realtime.gc_freeze': 'gc.freeze() after start-up [-]',
     'realtime.executor': 'executor: lean (vdc_ros_common.lean_executor), single '
                          '(SingleThreadedExecutor) or events (EventsExecutor) [-]',
-    'realtime.spin_margin': 'lean executor: busy-wait this long before each wall-clock timer '
+    'realtime.spin_margin': 'lean executor: poll this long before each wall-clock timer '
                             'instead of sleeping to it, 0..0.001; 0 = sleep [s]',
     'realtime.cpu_latency': 'hold /dev/cpu_dma_latency at this limit while the node runs: '
                             '0 = idle CPUs poll; -1 = the system setting (needs root; refused: '
