@@ -9,8 +9,7 @@ with the loop's two ends (bridge, controller) as ``config/realtime.yaml`` sets t
 emulator at SCHED_FIFO 60: on a rig the
 target is a board of its own, which the PC's load does not slow down. The figures are the
 bridge's last ``bridge_status`` (dead-man events, samples accepted, dropped as late, lost)
-and the emulator's own summary line (periods, commands applied, its dead-man events, the
-periods it overran and skipped: ``emulator.next_deadline``). The
+and the emulator's own summary line (periods, commands applied, its dead-man events). The
 bridge's dead-man count leaves out the event at the run's end (the emulator stops, so do
 the controller's commands).
 """
@@ -64,14 +63,12 @@ def measure(tmp: Path, rig: bool) -> dict[str, float]:
     # dead-man count is the one of the last status taken while samples still flowed.
     flowing = [m for m in status if m.samples_accepted < last.samples_accepted]
     during = flowing[-1] if flowing else last
-    done = re.findall(r'done: (\d+) periods.*commands applied (\d+).*dead-man events (\d+), '
-                      r'periods missed (\d+)', g.logs['emulator'].read_text())
-    periods, applied, target_deadman, missed = ((int(x) for x in done[-1]) if done
-                                                else (0, 0, -1, -1))
+    done = re.findall(r'done: (\d+) periods.*commands applied (\d+).*dead-man events (\d+)',
+                      g.logs['emulator'].read_text())
+    periods, applied, target_deadman = (int(x) for x in done[-1]) if done else (0, 0, -1)
     return {'deadman': float(during.deadman_events), 'accepted': float(last.samples_accepted),
             'late': float(last.late), 'lost': float(last.lost), 'periods': float(periods),
-            'applied': float(applied), 'target_deadman': float(target_deadman),
-            'missed': float(missed)}
+            'applied': float(applied), 'target_deadman': float(target_deadman)}
 
 
 def main() -> int:
@@ -84,7 +81,7 @@ def main() -> int:
                 rows.append(('load', rig, measure(Path(tmp) / f'load{rig}', rig)))
     print(f'bridge + emulator, vdc_bsi, real time, {DURATION:g} s; load = {load.describe()}')
     print('  where  priorities  dead-man  samples accepted  late (share)   lost  emulator: '
-          'periods  commands applied  its dead-man  missed  goal')
+          'periods  commands applied  its dead-man  goal')
     for where, rig, r in rows:
         share = r['late'] / max(1.0, r['accepted'] + r['late'])
         met = r['deadman'] == 0 and share <= 0.005
@@ -92,8 +89,7 @@ def main() -> int:
         print(f"  {where:5s}  {label:10s}  {r['deadman']:8.0f}  {r['accepted']:16.0f}  "
               f"{r['late']:5.0f} "
               f"({share * 100:5.2f} %)  {r['lost']:5.0f}  {r['periods']:17.0f} "
-              f"{r['applied']:16.0f}  {r['target_deadman']:12.0f}  {r['missed']:6.0f}  "
-              f"{'met' if met else 'NOT'}")
+              f"{r['applied']:16.0f}  {r['target_deadman']:12.0f}  {'met' if met else 'NOT'}")
     return 0
 
 

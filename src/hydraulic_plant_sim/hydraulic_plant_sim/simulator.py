@@ -68,12 +68,14 @@ class HydraulicPlant:
     def warm_up(self) -> None:
         """Compile the integrator before a real-time loop's first period; the state is kept.
 
-        numba compiles the kernel (or loads it from its cache) on its first call: 0.2-0.4 s
-        here, which would otherwise be the first period's overrun. This runs one period on
-        a scratch copy of the state.
+        numba compiles the kernels (or loads them from its cache) on their first call:
+        0.2-0.4 s here, which would otherwise be the first period's overrun. This runs one
+        period on a scratch copy of the state and evaluates the shaft torque (its kernel is
+        a separate one, which the simulator node publishes every tick).
         """
         substeps = model.substeps_for(self._period, self.params.max_substep)
         model.rk4_integrate(self.x.copy(), 0.0, self._p, self._period, substeps)
+        _ = self.shaft_torque
 
     def measure(self) -> Measurement:
         """Sample the encoder and the three pressure transmitters."""

@@ -96,15 +96,21 @@ class FakeTarget:
 
 @pytest.fixture
 def bridge_alone(tmp_path, request):
-    """A real-time bridge process in front of a FakeTarget, with a probe on its topics."""
+    """A real-time bridge process in front of a FakeTarget, with a probe on its topics.
+
+    The bridge runs as on a rig, with ``config/realtime.yaml`` (SCHED_FIFO 50 and the rest;
+    refused without the privilege, then at normal priority): under the background load a
+    normal-priority bridge once counted 40 rejections in 0.2 s of bad commands at 1 kHz,
+    against more than 50 asked. An indirect parameter adds node parameters.
+    """
     offset = next(_OFFSETS) % 40
     bridge_port, target_port = ports(offset)
     target = FakeTarget(bridge_port, target_port)
     probe = Probe(watch=('encoder', 'diagnostics'))
     g = graph.Graph()
     g.start('bridge', graph.node_command('bridge', {
-        'mode': 'realtime', 'local_port': bridge_port, 'target_port': target_port}),
-        tmp_path / 'logs')
+        'mode': 'realtime', 'local_port': bridge_port, 'target_port': target_port,
+        **getattr(request, 'param', {})}, realtime=True), tmp_path / 'logs')
     status: list = []
     from vdc_interfaces.msg import BridgeStatus
 
@@ -218,7 +224,14 @@ def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, co
     assert status[-1].faults == 0
 
 
+@pytest.mark.parametrize('bridge_alone', [{'late_after': 0.1}], indirect=True)
 def test_malformed_duplicated_reordered_late_are_counted_and_dropped(bridge_alone):
+    """Each kind of bad datagram counted once, none applied.
+
+    ``late_after`` 0.1 s and a datagram 1 s old: the filter's judgement is checked, not this
+    machine's scheduling. With 5 ms, under the background load one of the samples that set
+    the best delay (sent by this test process at normal priority) was once judged late too.
+    """
     target, probe, status, _ = bridge_alone
     for k in range(20):  # establish the best delay
         target.sample(counts=1000 + k, seq=k)
@@ -229,7 +242,7 @@ def test_malformed_duplicated_reordered_late_are_counted_and_dropped(bridge_alon
     target.sample(raw=good)                                             # 20: applied
     target.sample(raw=good)                                             # duplicate
     target.sample(counts=1015, seq=15)                                  # reordered
-    target.sample(counts=1021, seq=21, time_us=int(time.monotonic() * 1e6) - 50_000)  # late
+    target.sample(counts=1021, seq=21, time_us=int(time.monotonic() * 1e6) - 1_000_000)  # late
     target.sample(counts=1030, seq=30)                                  # 22..29 lost
     time.sleep(0.5)
     s = status[-1]

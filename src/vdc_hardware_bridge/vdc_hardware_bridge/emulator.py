@@ -14,10 +14,14 @@ through ``vdc_experiments.config`` as the offline tools read them.
 
 Modes:
 
-* ``realtime``: a 1 kHz loop on the monotonic clock, integrating the elapsed time. Like a
-  board's timer interrupt, it does not make up a period it overran: the missed deadlines
-  are counted and the loop goes on at the latest one (``next_deadline``). The plant's
-  kernel is compiled before the first period (``HydraulicPlant.warm_up``).
+* ``realtime``: a 1 kHz loop on the monotonic clock, integrating the elapsed time; a
+  period that overran is made up at once, each sample stamped when it is taken. The
+  plant's kernel is compiled before the first period (``HydraulicPlant.warm_up``): its
+  first call (0.38 s) was once made up as about 240 samples back to back, which the bridge
+  dropped as late. Skipping overrun periods instead, as a board's timer would, was tried:
+  at normal priority under a background load the loop then slept through 30-65 % of its
+  periods and applied almost none of the commands, where making them up keeps it at 1 kHz
+  (docs/benchmarks.md, seventh stop).
 * ``lockstep``: sample k (time_us = k T, ``FLAG_LOCKSTEP``) is sent, then the emulator
   waits for the command answering it (``echo == k``), re-sending the sample every
   ``retransmit`` seconds (``FLAG_RETRANSMIT``), then integrates exactly T. Results do not
@@ -32,7 +36,6 @@ Run: ``ros2 run vdc_hardware_bridge rig_emulator --bridge 127.0.0.1:47001 --port
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import random
 import signal
@@ -85,32 +88,7 @@ class EmulatorStats:
     commands_applied: int = 0
     commands_dropped: int = 0
     commands_malformed: int = 0
-    periods_missed: int = 0
     filter: SequenceFilter = field(default_factory=SequenceFilter)
-
-
-def next_deadline(k: int, now: float, start: float, period: float) -> tuple[int, int]:
-    """The period to run after period ``k - 1`` ended at ``now``, and the periods it skips.
-
-    Period k is due at t_k = start + k T. A board's timer interrupt that fires while the
-    handler still runs stays pending once, not once per tick: if ``now`` is past t_k by
-    m whole periods (m = floor((now - t_k) / T) >= 1), periods k .. k + m - 1 are missed and
-    period k + m (due at t_k + m T <= now) runs at once. Catching the missed periods up
-    instead would send their samples back to back, 10 us apart, stamped late by as much as
-    the overrun (a 0.24 s overrun at start-up showed as 103 samples the bridge dropped as
-    late).
-
-    Args:
-        k: the period due next on the grid [-].
-        now: the monotonic time [s].
-        start: the grid's origin t_0 [s].
-        period: T [s].
-
-    Returns:
-        (the period to run next, the periods missed) [-].
-    """
-    missed = max(0, math.floor((now - (start + k * period)) / period))
-    return k + missed, missed
 
 
 class Emulator:
@@ -204,7 +182,7 @@ class Emulator:
 
     # ---------------------------------------------------------------- loops
     def run_realtime(self, duration: float) -> None:
-        """The 1 kHz loop on the monotonic clock; overrun periods are skipped, not made up."""
+        """The 1 kHz loop on the monotonic clock, the plant's kernel compiled before it."""
         self.plant.warm_up()
         start = time.monotonic()
         last = start
@@ -222,10 +200,9 @@ class Emulator:
             self.plant.advance(applied, dt)
             self.send_sample(int(now * 1e6), applied)
             self.seq += 1
+            k += 1
             if duration and now - start >= duration:
                 return
-            k, missed = next_deadline(k + 1, time.monotonic(), start, self.period)
-            self.stats.periods_missed += missed
             delay = start + k * self.period - time.monotonic()
             if delay > 0.0:
                 time.sleep(delay)
@@ -306,7 +283,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f'[rig_emulator] done: {emulator.seq} periods, samples sent {s.samples_sent} '
           f'dropped {s.samples_dropped}, commands applied {s.commands_applied} dropped '
           f'{s.commands_dropped} rejected {emulator.commands_rejected}, dead-man events '
-          f'{emulator.guard.deadman_events}, periods missed {s.periods_missed}', flush=True)
+          f'{emulator.guard.deadman_events}', flush=True)
     return 0
 
 
