@@ -553,8 +553,8 @@ def test_no_samples_is_an_error_and_flowing_is_said_only_once_they_flow(bridge_a
         (s.level, s.message) for s in silent]
     log = g.logs['bridge'].read_text()
     assert 'no samples from the target' in log and 'samples flowing' not in log, log
+    t1 = time.monotonic()  # before the first sample: its diagnostic may come at once
     samples = stream_samples(target)
-    t1 = time.monotonic()
     try:
         flowing = probe.diagnostic(t1, 'hardware_bridge', 'samples flowing', 3.0)
         time.sleep(2.2)
