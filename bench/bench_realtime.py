@@ -15,8 +15,8 @@ a memory stream, normal priority), adding one lever per row:
    loop at SCHED_FIFO 50 with 5's settings, trajectory and recorder at nice -10), first
    without the file's two wakeup levers (``realtime.cpu_latency: -1``, and the plant
    sleeping to its 1 kHz timer: ``realtime.spin_margin: 0``), then with the CPU latency
-   limit of 0 (idle CPUs poll), then as the file sets it: also the plant busy-waits the
-   last ``spin_margin`` before each tick.
+   limit of 0 (idle CPUs poll), then as the file sets it: also the plant polls its wait
+   set (zero-timeout waits) for the last ``spin_margin`` before each tick.
 
 Before the graph's rows, idle and under the load: **the platform's floor**, a thread at
 SCHED_FIFO 99 that only sleeps to 1 ms deadlines (``vdc_testing.sleeper``, what cyclictest

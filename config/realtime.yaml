@@ -18,7 +18,7 @@ hydraulic_plant_sim:
   ros__parameters:
     realtime.cpu_latency: 0         # [us] estimate, measured (bench_realtime.py): idle CPUs poll (PM QoS; cyclictest's default)
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: ros2_control controller_manager's default thread_priority 50
-    realtime.spin_margin: 0.0003    # [s] estimate, measured (bench_realtime.py, the sleeper's --spin): busy-wait the last 0.3 ms to each tick
+    realtime.spin_margin: 0.0003    # [s] estimate, measured (bench_realtime.py, the sleeper's --spin): poll the last 0.3 ms to each tick
     realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 hardware_bridge:

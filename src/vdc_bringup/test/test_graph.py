@@ -5,7 +5,6 @@ Needs the built workspace and the ROS environment (``make test`` provides both).
 
 import os
 import signal
-import struct
 import subprocess
 import time
 from pathlib import Path
@@ -21,7 +20,12 @@ if not os.environ.get('CI'):
 from hydraulic_plant_sim import HydraulicPlant  # noqa: E402
 from vdc_bags import bagio  # noqa: E402
 from vdc_bringup import graph  # noqa: E402
-from vdc_common.realtime import EXECUTORS, RealtimeConfig  # noqa: E402
+from vdc_common.realtime import (  # noqa: E402
+    CPU_LATENCY_DEVICE,
+    EXECUTORS,
+    RealtimeConfig,
+    cpu_latency_limit,
+)
 from vdc_controller import registry  # noqa: E402
 from vdc_experiments import closed_loop, config  # noqa: E402
 
@@ -335,26 +339,22 @@ def test_realtime_nice_applies_to_every_thread_of_a_node(tmp_path):
     assert set(policies.values()) == {os.SCHED_OTHER}
 
 
-@pytest.mark.skipif(not os.access('/dev/cpu_dma_latency', os.W_OK), reason='needs root')
+@pytest.mark.skipif(not os.access(CPU_LATENCY_DEVICE, os.W_OK), reason='needs root')
 def test_realtime_cpu_latency_holds_while_the_node_runs(tmp_path):
     """realtime.cpu_latency: the system's PM QoS limit while the node runs, and after it."""
-    def system_limit() -> int:
-        with open('/dev/cpu_dma_latency', 'rb') as f:
-            return struct.unpack('=i', f.read(4))[0]
-
-    before = system_limit()
+    before = cpu_latency_limit()
     g = graph.Graph()
     g.start('plant', graph.node_command('plant', {
         'mode': 'realtime', 'realtime.cpu_latency': 3, 'realtime.spin_margin': 0.0003}),
         tmp_path)
     try:
         g.wait_for_log('plant', 'real time:')
-        during = system_limit()
+        during = cpu_latency_limit()
     finally:
         g.stop()
     assert 'real time: CPU latency limit 3 us' in g.logs['plant'].read_text()
     assert during == min(3, before)
-    assert system_limit() == before
+    assert cpu_latency_limit() == before
 
 
 @pytest.mark.parametrize('setting, words', [

@@ -2,7 +2,6 @@
 
 import multiprocessing
 import os
-import struct
 
 import pytest
 
@@ -11,6 +10,7 @@ from vdc_common.realtime import (
     RealtimeConfig,
     RealtimeError,
     apply,
+    cpu_latency_limit,
     hold_cpu_latency,
 )
 
@@ -34,10 +34,9 @@ def _child(config: RealtimeConfig) -> dict:
     status = open('/proc/self/status').read()
     locked_kb = int(next(line.split()[1] for line in status.splitlines()
                          if line.startswith('VmLck')))
-    latency = None
+    latency = None  # the system's limit while the child runs
     if config.cpu_latency >= 0 and os.access(CPU_LATENCY_DEVICE, os.R_OK):
-        with open(CPU_LATENCY_DEVICE, 'rb') as f:  # the system's limit while the child runs
-            latency = struct.unpack('=i', f.read(4))[0]
+        latency = cpu_latency_limit()
     return {'done': done, 'refused': refused, 'policies': policies, 'nices': nices,
             'locked_kb': locked_kb, 'latency': latency,
             'cpus': sorted(os.sched_getaffinity(0)), 'threads': len(policies)}
@@ -108,15 +107,11 @@ def test_a_spin_margin_up_to_one_period_with_the_lean_executor_is_valid():
 
 @pytest.mark.skipif(not os.access(CPU_LATENCY_DEVICE, os.W_OK), reason='needs root')
 def test_a_cpu_latency_limit_holds_while_the_process_runs_and_ends_with_it():
-    def system_limit() -> int:
-        with open(CPU_LATENCY_DEVICE, 'rb') as f:
-            return struct.unpack('=i', f.read(4))[0]
-
-    before = system_limit()
+    before = cpu_latency_limit()
     result = run_in_child(RealtimeConfig(cpu_latency=7).validate())
     assert result['done'] == [f'CPU latency limit 7 us ({CPU_LATENCY_DEVICE} held open)']
     assert result['latency'] == min(7, before)  # the smallest request applies
-    assert system_limit() == before  # the child exited: its request went with it
+    assert cpu_latency_limit() == before  # the child exited: its request went with it
 
 
 def test_a_refused_cpu_latency_limit_is_one_line(tmp_path):

@@ -175,6 +175,16 @@ def apply(config: RealtimeConfig) -> tuple[list[str], list[str]]:
     return done, refused
 
 
+def cpu_latency_limit(device: Path = CPU_LATENCY_DEVICE) -> int:
+    """The CPU latency limit in force now, the smallest of all requests [us].
+
+    Raises:
+        OSError: when ``device`` cannot be read (it needs root).
+    """
+    with open(device, 'rb') as f:
+        return int(struct.unpack('=i', f.read(4))[0])
+
+
 def hold_cpu_latency(microseconds: int, device: Path = CPU_LATENCY_DEVICE) -> str:
     """Limit the CPUs' idle-exit latency to ``microseconds`` until this process exits.
 

@@ -232,7 +232,7 @@ def test_shutdown_from_another_thread_ends_the_spin(context, spun):
     assert not thread.is_alive()
 
 
-def test_with_a_spin_margin_each_timer_is_reached_by_a_busy_wait(context):
+def test_with_a_spin_margin_each_timer_is_reached_by_polling(context):
     """spin_margin: the wait ends early and zero-timeout polls meet the timer, every period.
 
     Each period: one wakeup ends the wait ``spin_margin`` early (nothing ready), then polls
