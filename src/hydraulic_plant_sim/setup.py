@@ -21,6 +21,6 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'plant_sim = hydraulic_plant_sim.plant_node:main',
+        'plant_sim = vdc_ros_common.entry:plant_sim',
     ]},
 )

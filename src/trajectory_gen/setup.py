@@ -21,6 +21,6 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'trajectory_gen = trajectory_gen.trajectory_node:main',
+        'trajectory_gen = vdc_ros_common.entry:trajectory_gen',
     ]},
 )

@@ -18,8 +18,8 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'recorder = vdc_bags.recorder_node:main',
-        'replay = vdc_bags.replay_node:main',
+        'recorder = vdc_ros_common.entry:recorder',
+        'replay = vdc_ros_common.entry:replay',
         'bag_recover = vdc_bags.recover:main',
         'bag_tf = vdc_bags.tf_bag:main',
     ]},

@@ -27,6 +27,6 @@ setup(
     tests_require=['pytest'],
     entry_points={'console_scripts': [
         'demo = vdc_bringup.demo:main',
-        'lockstep_composed = vdc_bringup.composed:main',
+        'lockstep_composed = vdc_ros_common.entry:lockstep_composed',
     ]},
 )

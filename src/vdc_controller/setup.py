@@ -21,6 +21,6 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'vdc_controller = vdc_controller.controller_node:main',
+        'vdc_controller = vdc_ros_common.entry:vdc_controller',
     ]},
 )

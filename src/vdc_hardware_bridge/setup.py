@@ -21,7 +21,7 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'hardware_bridge = vdc_hardware_bridge.bridge_node:main',
+        'hardware_bridge = vdc_ros_common.entry:hardware_bridge',
         'rig_emulator = vdc_hardware_bridge.emulator:main',
     ]},
 )

@@ -4,7 +4,6 @@ Needs the built workspace and the ROS environment (``make test`` provides both).
 """
 
 import os
-import signal
 import subprocess
 import time
 from pathlib import Path
@@ -253,12 +252,10 @@ def test_a_node_that_fails_at_start_ends_the_graph_with_its_error(tmp_path):
     finally:
         codes = g.stop()
     assert codes['controller'] == 2
-    # The others stopped on the SIGINT, none had to be killed. (One still importing rclpy
-    # when the SIGINT comes exits with -2 and Python's KeyboardInterrupt traceback: nothing
-    # of the suite runs yet at that point.)
+    # The others stopped on the SIGINT with exit 0, none had to be killed, wherever in
+    # their start the SIGINT came (vdc_ros_common.entry: even in rclpy's C-extension init).
     assert all(proc.poll() is not None for proc in g.processes.values())
-    assert all(c in (0, -signal.SIGINT) for name, c in codes.items() if name != 'controller'), \
-        codes
+    assert all(c == 0 for name, c in codes.items() if name != 'controller'), codes
 
 
 def test_real_time_mode_reports_loop_timing(tmp_path):

@@ -16,6 +16,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -229,3 +230,52 @@ def test_a_teardown_that_blocks_holding_the_gil_still_ends_with_the_nodes_code()
     assert code == 0, stderr
     assert TEARDOWN_TIMEOUT - 0.5 <= elapsed, elapsed  # not before the teardown's time
     assert '[WARN] [stuck]: rclpy teardown still blocked 5 s after the node closed' in stderr
+
+
+def caught_signals(pid: int) -> int:
+    """The signals the process has a handler for (``SigCgt`` of /proc/<pid>/status)."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('SigCgt:'):
+            return int(line.split()[1], 16)
+    return 0
+
+
+def wait_for_the_import_hold(proc: subprocess.Popen[bytes], timeout: float = 30.0) -> None:
+    """Wait until ``vdc_ros_common.entry`` holds SIGTERM (Python itself never catches it).
+
+    Before that moment the interpreter is still starting (its site module, the ROS wheels'
+    bootstrap): a signal there ends the process the interpreter's way, outside the suite.
+    """
+    deadline = time.monotonic() + timeout
+    while not caught_signals(proc.pid) & (1 << (signal.SIGTERM - 1)):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.returncode
+        time.sleep(0.001)
+
+
+@pytest.mark.parametrize('node, params', [
+    ('plant', {'mode': 'lockstep',
+               'sim.required_subscribers': graph.required_subscribers(False)}),
+    ('controller', {'mode': 'lockstep', 'law': 'vdc'}),
+])
+def test_a_ctrl_c_anywhere_in_a_nodes_start_is_a_clean_stop(tmp_path, node, params):
+    """The CI failure of stop 21: SIGINT in rclpy's C-extension init gave exit 1.
+
+    SIGINT at 20 ms steps from the moment the executable's import hold is in place through
+    its first second and a half (imports: rclpy, numba; the node built; its spin): exit 0
+    and no traceback each time.
+    """
+    cmd = graph.node_command(node, params)
+    for delay in np.arange(0.0, 1.5, 0.02):
+        log = tmp_path / f'{node}_{delay:.2f}.log'
+        with log.open('wb') as out:
+            proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+            try:
+                wait_for_the_import_hold(proc)
+                time.sleep(delay)
+                proc.send_signal(signal.SIGINT)
+                code = proc.wait(timeout=EXIT_TIMEOUT)
+            finally:
+                proc.kill()
+                proc.wait()
+        text = log.read_text(errors='replace')
+        assert code == 0 and not any(word in text for word in NOISE), (delay, code, text)

@@ -322,3 +322,20 @@ def test_only_running_wall_clock_timers_set_the_spin(context):
     due = wall_timer_due_ns([sim, steady, soon])
     assert due is not None and 0.2e9 < due <= 0.5e9
     node.destroy_node()
+
+
+def test_built_on_a_shut_down_context_it_fails_without_an_ignored_exception(context):
+    """A signal just before the executor is built (run_nodes): one error, nothing 'ignored'."""
+    import gc
+    import sys
+
+    rclpy.shutdown(context=context)
+    unraisable: list[object] = []
+    hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    try:
+        with pytest.raises(Exception, match='context'):
+            LeanExecutor(context=context)
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    assert unraisable == []

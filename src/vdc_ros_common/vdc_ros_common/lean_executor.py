@@ -164,6 +164,10 @@ def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
 class LeanExecutor(Executor):
     """Single-threaded executor with a cached wait set and direct callback calls."""
 
+    #: rclpy's ``Executor.__del__`` reads it, also when ``__init__`` failed before setting
+    #: it (built on a context a signal had just shut down): None then, not AttributeError.
+    _sigint_gc = None
+
     def __init__(self, *, context: Context | None = None,
                  event_period: float = EVENT_PERIOD, spin_margin: float = 0.0) -> None:
         """Build the executor.

@@ -39,22 +39,28 @@ class ShutdownSignals:
     """SIGINT and SIGTERM of a node process: the first one ends the run, later ones do nothing.
 
     ``install`` puts ``handle`` on both signals before ``rclpy.init``; rclpy's own handlers,
-    installed by ``init``, shut the context down and then chain to it. While the executor
-    spins (``spinning``), that shutdown ends the spin (ExternalShutdownException) and the
-    handler raises nothing: no KeyboardInterrupt lands in a callback (a bag write, the
-    valve's 0 V). Before the spin (the node being built) the first signal raises
-    KeyboardInterrupt, as Ctrl-C does. ``ignore`` starts the shutdown: rclpy's handlers are
-    removed and both signals set to SIG_IGN for the rest of the process. SIG_IGN, not a
-    Python function, because the interpreter resets Python-handled signals to their
-    default action while it exits, and a late SIGINT would then kill the process (exit -2).
+    installed by ``init``, shut the context down and then chain to it. ``handle`` only
+    counts the signal and raises nothing, at any stage:
+
+    - While the executor spins, the context's shutdown ends the spin
+      (ExternalShutdownException), so no KeyboardInterrupt lands in a callback (a bag
+      write, the valve's 0 V).
+    - While the nodes are built, ``run_nodes`` looks at ``received`` between the steps
+      (``build``), and a step that touches the shut-down context fails ('context is not
+      valid'); either ends the start with exit 0. A KeyboardInterrupt raised there instead
+      could land in a C callback (llvmlite's object cache while numba compiles the
+      plant's warm-up), where Python prints 'Exception ignored' and drops it.
+
+    ``ignore`` starts the shutdown: rclpy's handlers are removed and both signals set to
+    SIG_IGN for the rest of the process. SIG_IGN, not a Python function, because the
+    interpreter resets Python-handled signals to their default action while it exits, and
+    a late SIGINT would then kill the process (exit -2).
     """
 
     SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self) -> None:
         self.received = 0
-        self.spinning = False
-        self.stopping = False
 
     def install(self) -> None:
         """Handle SIGINT and SIGTERM with ``handle``."""
@@ -62,18 +68,15 @@ class ShutdownSignals:
             signal.signal(signum, self.handle)
 
     def handle(self, signum: int, frame: object) -> None:
-        """Signal handler: KeyboardInterrupt for the first signal before the spin only."""
+        """Signal handler: count the signal (``run_nodes`` and rclpy's shutdown act on it)."""
         del signum, frame
         self.received += 1
-        if self.received == 1 and not (self.spinning or self.stopping):
-            raise KeyboardInterrupt
 
     def ignore(self) -> None:
         """Shutdown has begun: ignore SIGINT and SIGTERM from here to the process's end."""
         from rclpy.signals import uninstall_signal_handlers
 
-        self.stopping = True
-        uninstall_signal_handlers()  # (restores ``handle``, which raises nothing now)
+        uninstall_signal_handlers()  # (restores ``handle``)
         for signum in self.SIGNALS:
             signal.signal(signum, signal.SIG_IGN)
 
@@ -134,6 +137,33 @@ def run_node(factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     return run_nodes([factory], args)
 
 
+def build(factories: Sequence[Callable[[], Node]], names: Sequence[str], nodes: list[Node],
+          prepare: Callable[[list[Node]], None] | None, signals: ShutdownSignals) -> int | None:
+    """Build the nodes into ``nodes`` and run ``prepare``; an exit code if the start ends.
+
+    A bad parameter (``ValueError``) is one line naming it and exit code 2, a file the node
+    cannot write (``OSError``) exit code 3. A signal received by then (``signals``) ends
+    the start with exit code 0. ``None``: every node is built, go on.
+    """
+    steps: list[tuple[str, Callable[[], None]]] = [
+        (name, lambda factory=factory: nodes.append(factory()))
+        for factory, name in zip(factories, names, strict=True)]
+    if prepare is not None:
+        steps.append((names[0], lambda: prepare(nodes)))
+    for name, step in steps:
+        if signals.received:
+            return 0
+        try:
+            step()
+        except ValueError as exc:
+            print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr, flush=True)
+            return EXIT_BAD_PARAMETER
+        except OSError as exc:
+            print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
+            return EXIT_IO_ERROR
+    return 0 if signals.received else None
+
+
 def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | None = None,
               prepare: Callable[[list[Node]], None] | None = None) -> int:
     """``run_node`` for several nodes in one process and one executor (composition).
@@ -156,37 +186,26 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
              for f in factories]
     try:
         rclpy.init(args=args)
-        for factory, name in zip(factories, names, strict=True):
-            try:
-                nodes.append(factory())
-            except ValueError as exc:
-                print(f'[FATAL] [{name}]: invalid parameter: {exc}', file=sys.stderr,
-                      flush=True)
-                return EXIT_BAD_PARAMETER
-            except OSError as exc:
-                print(f'[FATAL] [{name}]: {exc}', file=sys.stderr, flush=True)
-                return EXIT_IO_ERROR
-            except Exception:
-                # Ctrl-C or SIGTERM while the node was being built: rclpy's handler shut
-                # the context down under the constructor (RCLError 'context is not valid')
-                # before ours could raise KeyboardInterrupt. That is a stop, not a fault.
-                if rclpy.ok():
-                    raise
+        try:
+            code = build(factories, names, nodes, prepare, signals)
+            if code is not None:
+                return code
+            config = realtime_config(nodes[0])
+            apply_realtime(nodes[0], config)
+            if signals.received:  # (an executor built on a shut-down context fails)
                 return 0
-        if prepare is not None:
-            try:
-                prepare(nodes)
-            except ValueError as exc:
-                print(f'[FATAL] [{names[0]}]: invalid parameter: {exc}', file=sys.stderr,
-                      flush=True)
-                return EXIT_BAD_PARAMETER
-        config = realtime_config(nodes[0])
-        apply_realtime(nodes[0], config)
-        kind = config.executor
-        executor = make_executor(kind, config.spin_margin)
-        for node in nodes:
-            executor.add_node(node)
-        signals.spinning = True
+            kind = config.executor
+            executor = make_executor(kind, config.spin_margin)
+            for node in nodes:
+                executor.add_node(node)
+        except Exception:
+            # A signal while the nodes are built: rclpy's handler shut the context down
+            # under them (RCLError 'context is not valid'). That is a stop, not a fault.
+            if signals.received == 0 and rclpy.ok():
+                raise
+            return 0
+        if signals.received:
+            return 0
         try:
             spin(executor, kind)
         except Exception:
