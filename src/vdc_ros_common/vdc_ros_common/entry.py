@@ -25,6 +25,7 @@ import importlib
 import os
 import signal
 import sys
+from collections.abc import Callable
 from types import FrameType
 
 #: The signals that stop a node (a terminal's Ctrl-C, ``ros2 launch``, ``kill``).
@@ -74,36 +75,22 @@ def held_main(module: str, attr: str = 'main') -> int:
         return 0
 
 
-def plant_sim() -> int:
-    """``ros2 run hydraulic_plant_sim plant_sim``."""
-    return held_main('hydraulic_plant_sim.plant_node')
+def node_entry(module: str, command: str) -> Callable[[], int]:
+    """The console-script function of one node executable: ``held_main(module)``."""
+    def entry() -> int:
+        return held_main(module)
+
+    entry.__doc__ = f'``{command}``: ``{module}.main`` with Ctrl-C held while it imports.'
+    return entry
 
 
-def trajectory_gen() -> int:
-    """``ros2 run trajectory_gen trajectory_gen``."""
-    return held_main('trajectory_gen.trajectory_node')
-
-
-def vdc_controller() -> int:
-    """``ros2 run vdc_controller vdc_controller``."""
-    return held_main('vdc_controller.controller_node')
-
-
-def recorder() -> int:
-    """``ros2 run vdc_bags recorder``."""
-    return held_main('vdc_bags.recorder_node')
-
-
-def replay() -> int:
-    """``ros2 run vdc_bags replay``."""
-    return held_main('vdc_bags.replay_node')
-
-
-def hardware_bridge() -> int:
-    """``ros2 run vdc_hardware_bridge hardware_bridge``."""
-    return held_main('vdc_hardware_bridge.bridge_node')
-
-
-def lockstep_composed() -> int:
-    """``ros2 run vdc_bringup lockstep_composed``."""
-    return held_main('vdc_bringup.composed')
+plant_sim = node_entry('hydraulic_plant_sim.plant_node', 'ros2 run hydraulic_plant_sim plant_sim')
+trajectory_gen = node_entry('trajectory_gen.trajectory_node',
+                            'ros2 run trajectory_gen trajectory_gen')
+vdc_controller = node_entry('vdc_controller.controller_node',
+                            'ros2 run vdc_controller vdc_controller')
+recorder = node_entry('vdc_bags.recorder_node', 'ros2 run vdc_bags recorder')
+replay = node_entry('vdc_bags.replay_node', 'ros2 run vdc_bags replay')
+hardware_bridge = node_entry('vdc_hardware_bridge.bridge_node',
+                             'ros2 run vdc_hardware_bridge hardware_bridge')
+lockstep_composed = node_entry('vdc_bringup.composed', 'ros2 run vdc_bringup lockstep_composed')
