@@ -4,10 +4,10 @@ Issue 12's bridge goal: 0 dead-man events and at most 0.5 % late samples under t
 background load. Each row is a 20 s real-time run of ``vdc_bsi`` through
 ``vdc_bringup.graph.start_bridge`` (controller, trajectory, bridge, emulator; no recorder),
 side by side in one run: idle, then under ``vdc_testing.load``; at normal priority, then
-with the loop's two ends (bridge, controller) as ``config/realtime.yaml`` sets them
-(SCHED_FIFO 50, gc.freeze, mlockall, the CPU latency limit; read from the file) and the
-emulator at SCHED_FIFO 60: on a rig the
-target is a board of its own, which the PC's load does not slow down. The figures are the
+as on a rig (``start_bridge(realtime=True)``): every node as ``config/realtime.yaml`` sets
+it (the loop's two ends, bridge and controller, at SCHED_FIFO 50 with gc.freeze, mlockall
+and the CPU latency limit) and the emulator at SCHED_FIFO ``graph.TARGET_PRIORITY``: on a
+rig the target is a board of its own, which the PC's load does not slow down. The figures are the
 bridge's last ``bridge_status`` (dead-man events, samples accepted, dropped as late, lost)
 and the emulator's own summary line (periods, commands applied, its dead-man events). The
 bridge's dead-man count leaves out the event at the run's end (the emulator stops, so do
@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 from vdc_bringup import graph
-from vdc_experiments import config
 from vdc_interfaces.msg import BridgeStatus
 from vdc_testing.load import BackgroundLoad
 from vdc_testing.probe_node import Probe
@@ -30,25 +29,13 @@ DURATION = 20.0
 PORTS = (46301, 46302)
 
 
-TARGET_PRIORITY = 60
-
-
-def rig_settings(node: str) -> dict[str, object]:
-    """The ``realtime.*`` settings ``config/realtime.yaml`` gives ``node`` (the bridge's)."""
-    values = config.load_node_parameters(config.CONFIG_DIR / graph.REALTIME_FILE, node,
-                                         common=None)
-    return {k: v for k, v in values.items() if k.startswith('realtime.')}
-
-
 def measure(tmp: Path, rig: bool) -> dict[str, float]:
     """One run: the bridge's counters after ``DURATION`` s and the emulator's summary."""
     probe = Probe(watch=())
     status: list[BridgeStatus] = []
     probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
     g = graph.start_bridge('vdc_bsi', DURATION, tmp / 'logs', None, mode='realtime',
-                           ports=PORTS, loop_params=rig_settings('hardware_bridge') if rig
-                           else None,
-                           target_priority=TARGET_PRIORITY if rig else 0)
+                           ports=PORTS, realtime=rig)
     try:
         g.wait('emulator', timeout=DURATION + 60.0)
         time.sleep(0.5)

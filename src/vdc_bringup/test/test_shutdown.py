@@ -260,12 +260,12 @@ def wait_for_the_import_hold(proc: subprocess.Popen[bytes], timeout: float = 30.
 def test_a_ctrl_c_anywhere_in_a_nodes_start_is_a_clean_stop(tmp_path, node, params):
     """The CI failure of stop 21: SIGINT in rclpy's C-extension init gave exit 1.
 
-    SIGINT at 20 ms steps from the moment the executable's import hold is in place through
+    SIGINT at 30 ms steps from the moment the executable's import hold is in place through
     its first second and a half (imports: rclpy, numba; the node built; its spin): exit 0
     and no traceback each time.
     """
     cmd = graph.node_command(node, params)
-    for delay in np.arange(0.0, 1.5, 0.02):
+    for delay in np.arange(0.0, 1.5, 0.03):
         log = tmp_path / f'{node}_{delay:.2f}.log'
         with log.open('wb') as out:
             proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)

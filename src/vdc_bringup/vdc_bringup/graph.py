@@ -505,6 +505,11 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
     return graph
 
 
+#: SCHED_FIFO priority of the target emulator when it plays a rig's board [-]: above the
+#: loop nodes' 50 (config/realtime.yaml), as a board of its own is never slowed by the PC.
+TARGET_PRIORITY = 60
+
+
 def fifo_prefix(priority: int) -> list[str]:
     """``chrt -f priority`` to put before a command line; none for priority 0 (normal)."""
     return ['chrt', '-f', str(priority)] if priority else []
@@ -525,7 +530,7 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                  ports: tuple[int, int] = (47001, 47002), controller: bool = True,
                  group: bool = False, namespace: str = '',
                  loop_params: dict[str, object] | None = None,
-                 target_priority: int = 0) -> Graph:
+                 realtime: bool = False) -> Graph:
     """The graph with the hardware bridge and the target emulator in place of the plant.
 
     Lock-step: the emulator runs ``duration`` of simulated time and exits (wait for
@@ -533,8 +538,9 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
     seconds of wall time. ``group``: one process group of their own (``Graph``).
     ``namespace``: every node in it, /clock included (``namespace_arguments``); a second
     bridge graph needs its own ``ports`` too. ``loop_params``: parameters for the bridge
-    and the controller (the loop's two ends, ``realtime.*``). ``target_priority``: run the
-    emulator under ``chrt -f`` (a rig's target is a board of its own, which the PC's load
+    and the controller (the loop's two ends, ``realtime.*``). ``realtime``: as on a rig,
+    every node with ``config/realtime.yaml`` (SCHED_FIFO by role) and the emulator under
+    ``chrt -f TARGET_PRIORITY`` (a rig's target is a board of its own, which the PC's load
     does not slow down; ``bench_bridge_loop``).
     """
     loop = loop_params or {}
@@ -544,21 +550,23 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
     ns = namespace_arguments(namespace)
     if bag is not None:
         graph.start('recorder', node_command('recorder', {'output': str(bag)},
-                                             use_sim_time=lockstep, ros_args=ns), log_dir)
+                                             use_sim_time=lockstep, ros_args=ns,
+                                             realtime=realtime), log_dir)
     if controller:
         graph.start('controller', node_command(
             'controller', {'law': law, 'mode': mode, **loop}, use_sim_time=lockstep,
-            ros_args=ns), log_dir)
+            ros_args=ns, realtime=realtime), log_dir)
     required = required_subscribers(bag is not None) if controller else []
     traj = {'mode': mode, **({'duration': float(duration)} if lockstep else {}),
             'required_subscribers': required or ['reference=0']}
     graph.start('trajectory', node_command('trajectory', traj, use_sim_time=lockstep,
-                                           ros_args=ns), log_dir)
+                                           ros_args=ns, realtime=realtime), log_dir)
     graph.start('bridge', node_command('bridge', {
         'mode': mode, 'local_port': ports[0], 'target_port': ports[1],
-        'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns), log_dir)
+        'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns,
+        realtime=realtime), log_dir)
     if not lockstep:
         time.sleep(2.0)  # discovery before the samples flow
-    graph.start('emulator', fifo_prefix(target_priority)
+    graph.start('emulator', fifo_prefix(TARGET_PRIORITY if realtime else 0)
                 + emulator_command(mode, duration, ports[0], ports[1], loss), log_dir)
     return graph

@@ -2,7 +2,9 @@
 
 A ``FakeTarget`` in this process plays the I/O board where a test needs to craft datagrams
 (malformed, duplicated, reordered, late, a restart, an over-pressure) or to time what the
-bridge sends; the real emulator process plays it everywhere else.
+bridge sends; the real emulator process plays it everywhere else. Everything runs as on a
+rig: the nodes with ``config/realtime.yaml``, the emulator at SCHED_FIFO
+``graph.TARGET_PRIORITY``, this process at ``rig_priority``'s SCHED_FIFO 40.
 """
 
 import dataclasses
@@ -32,6 +34,7 @@ from vdc_hardware_bridge.protocol import (  # noqa: E402
     encode_sample,
 )
 from vdc_testing.probe_node import Probe, Stream, status_values  # noqa: E402
+from vdc_testing.rig_priority import rig_priority  # noqa: E402
 
 pytestmark = pytest.mark.ros
 CAL = Calibration()
@@ -92,6 +95,18 @@ class FakeTarget:
         self.running = False
         self.thread.join(timeout=1.0)
         self.sock.close()
+
+
+@pytest.fixture(autouse=True)
+def harness_at_rig_priority():
+    """This process plays the board or the controller: at SCHED_FIFO 40 (``rig_priority``).
+
+    At normal priority its own 1 kHz streams fell to a fraction of that rate under the
+    background load (a forwarding count of 191 where 300 was asked, 34 rejections where
+    50), and the tests failed for the harness's timing, not the bridge's.
+    """
+    with rig_priority():
+        yield
 
 
 @pytest.fixture
@@ -314,7 +329,8 @@ def test_emulator_deadman_and_raw_units():
 
     reader = threading.Thread(target=read, daemon=True)
     reader.start()
-    proc = subprocess.Popen(graph.emulator_command('realtime', 5.0, bridge_port, target_port),
+    proc = subprocess.Popen(graph.fifo_prefix(graph.TARGET_PRIORITY)
+                            + graph.emulator_command('realtime', 5.0, bridge_port, target_port),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 30.0  # the emulator loads the plant model first
@@ -397,7 +413,7 @@ def test_same_controller_on_simulator_and_on_emulator_through_the_bridge(tmp_pat
 def test_packet_loss_is_survived_and_shows_in_the_status(tmp_path, loss):
     bag = tmp_path / 'loss'
     g = graph.start_bridge('vdc_bsi', 6.0, tmp_path / 'logs', bag, mode='realtime', loss=loss,
-                           ports=ports(47 if loss < 0.05 else 48))
+                           ports=ports(47 if loss < 0.05 else 48), realtime=True)
     try:
         assert g.wait('emulator', timeout=60.0) == 0, g.tail('emulator')
         time.sleep(0.5)
@@ -428,7 +444,7 @@ def test_killed_controller_zeroes_the_valve_within_20_ms(tmp_path):
     probe.node.create_subscription(BridgeStatus, 'bridge_status',
                                    lambda m: status.append((time.monotonic(), m)), 10)
     g = graph.start_bridge('vdc_bsi', 20.0, tmp_path / 'logs', None, mode='realtime',
-                           ports=ports(49))
+                           ports=ports(49), realtime=True)
 
     def loop_closed() -> bool:
         # The bridge's status is current (10 Hz, so a stalled bridge shows as silence) and
@@ -470,7 +486,7 @@ def test_emulator_restart_is_detected_and_the_loop_recovers(tmp_path):
     probe.node.create_subscription(BridgeStatus, 'bridge_status', status.append, 10)
     bridge_port, target_port = ports(50)
     g = graph.start_bridge('vdc_bsi', 60.0, tmp_path / 'logs', None, mode='realtime',
-                           ports=(bridge_port, target_port))
+                           ports=(bridge_port, target_port), realtime=True)
     try:
         deadline = time.monotonic() + 30.0
         while time.monotonic() < deadline and not (status and status[-1].samples_accepted
@@ -614,9 +630,9 @@ def test_angle_limit_latch_recovers_by_jogging_back_through_bridge_and_emulator(
     logs = tmp_path / 'logs'
     g.start('bridge', graph.node_command('bridge', {
         'mode': 'realtime', 'local_port': bridge_port, 'target_port': target_port,
-        'safety.angle_max': limits.angle_max}), logs)
-    g.start('emulator', graph.emulator_command('realtime', 120.0, bridge_port, target_port),
-            logs)
+        'safety.angle_max': limits.angle_max}, realtime=True), logs)
+    g.start('emulator', graph.fifo_prefix(graph.TARGET_PRIORITY)
+            + graph.emulator_command('realtime', 120.0, bridge_port, target_port), logs)
     volts = [3.0]  # further out
     commands: Stream | None = None
 
