@@ -200,3 +200,22 @@ def test_replay_that_waits_for_subscribers_says_for_which(recorded, tmp_path):
     assert lines, log
     assert '/encoder (0/1)' in lines[0] and '/pressures (0/1)' in lines[0], lines[0]
     assert 'replay started' not in log, log
+
+
+def test_a_stop_during_the_bag_load_ends_it(recorded):
+    """Ctrl-C while a long bag loads: the load asks every STOP_CHECK messages and ends."""
+    from rclpy.executors import ExternalShutdownException
+
+    from vdc_bags.replay_node import STOP_CHECK, ReplayNode
+
+    asked: list[int] = []
+
+    def stopped() -> bool:
+        asked.append(1)
+        return len(asked) == 2
+
+    whole, _ = ReplayNode.load(recorded, set(), 0.0, False)
+    assert len(whole) > 2 * STOP_CHECK  # the stop comes at the second check, mid-load
+    with pytest.raises(ExternalShutdownException, match='stopped while loading'):
+        ReplayNode.load(recorded, set(), 0.0, False, stopped=stopped)
+    assert len(asked) == 2

@@ -28,11 +28,13 @@ Run: ``ros2 run vdc_bags replay --ros-args -p bag:=bags/run1/vdc_bsi -p rate:=2.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -69,6 +71,8 @@ DESCRIPTIONS = {
 }
 #: The paced replay's time of a message without a stamp: before every tick [ns].
 UNSTAMPED = -1
+#: How often the bag's load asks whether the node is being stopped [messages].
+STOP_CHECK = 10_000
 #: Valid ranges (``RangedParameters``).
 RANGES = {'rate': NON_NEGATIVE, 'start_offset': NON_NEGATIVE}
 
@@ -95,7 +99,10 @@ class ReplayNode(RangedParameters, Node):
         self.required = int(values['wait_for_subscribers'])
         if self.paced:
             self.required = max(self.required, 1)
-        self.messages, types = self.load(path, wanted, offset, self.paced)
+        # A Ctrl-C while a long bag loads (the context shut down) ends the load, and the
+        # start (node_main.run_nodes): signals are counted, not raised, while nodes build.
+        self.messages, types = self.load(path, wanted, offset, self.paced,
+                                         stopped=lambda: not self.context.ok())
         if not self.messages:
             raise ParameterError(f'bag = {str(path)!r}: nothing to replay')
         self.publishers_: dict[str, Any] = {
@@ -124,7 +131,8 @@ class ReplayNode(RangedParameters, Node):
             f'at rate {self.rate:g}{" (paced)" if self.paced else ""}')
 
     @staticmethod
-    def load(path: Path, wanted: set[str], offset: float, by_stamp: bool
+    def load(path: Path, wanted: set[str], offset: float, by_stamp: bool,
+             stopped: Callable[[], bool] = lambda: False
              ) -> tuple[list[tuple[str, int, bytes]], dict[str, str]]:
         """Messages (topic, time, raw) after the offset and the replayed topics' types.
 
@@ -132,6 +140,10 @@ class ReplayNode(RangedParameters, Node):
         stamp or /clock value), and the list is then sorted by it. A message without a stamp
         (``run_start``, ``robot_description``) gets ``UNSTAMPED``: it goes out first, outside
         the paced ticks.
+
+        Raises:
+            ExternalShutdownException: ``stopped()`` became true during the load (asked
+                every ``STOP_CHECK`` messages).
         """
         with AnyReader([path]) as reader:
             conns = [c for c in reader.connections if not wanted or c.topic in wanted]
@@ -139,6 +151,8 @@ class ReplayNode(RangedParameters, Node):
             start = reader.start_time + int(offset * 1e9)
             messages = []
             for c, t, raw in reader.messages(connections=conns, start=start):
+                if len(messages) % STOP_CHECK == 0 and stopped():
+                    raise ExternalShutdownException(f'stopped while loading {path}')
                 if by_stamp:
                     msg = reader.deserialize(raw, c.msgtype)
                     stamp = msg.clock if hasattr(msg, 'clock') else getattr(

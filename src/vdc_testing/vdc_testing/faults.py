@@ -31,6 +31,7 @@ fault table of ``docs/faults.md`` between its markers (``--doc``).
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import random
@@ -52,6 +53,7 @@ from vdc_common.modes import Mode
 from vdc_experiments import config
 from vdc_ros_common.timeutil import period_ns as to_period_ns
 from vdc_testing.probe_node import Probe, Stream, status_values
+from vdc_testing.rig_priority import rig_priority
 
 SLACK = 0.015  # [s] allowed scheduling delay of a Python node on a loaded 2-core machine
 BEGIN, END = '<!-- faults:begin -->', '<!-- faults:end -->'
@@ -241,6 +243,24 @@ class RigStream:
 
 
 
+def at_rig_priority(group: Callable[[Path], list[FaultResult]]
+                    ) -> Callable[[Path], list[FaultResult]]:
+    """A real-time group as on a rig: this process, playing the 1 kHz side, at SCHED_FIFO 40.
+
+    The node under test runs with ``config/realtime.yaml`` (SCHED_FIFO 50). With both at
+    normal priority, under the background load the harness's own streams once paused for
+    longer than the stale timeout just before a fault was injected, and the controller's
+    (correct) stale flag was taken for a reaction 0.8 ms after the stop.
+    """
+    @functools.wraps(group)
+    def run(tmp: Path) -> list[FaultResult]:
+        with rig_priority():
+            return group(tmp)
+
+    return run
+
+
+@at_rig_priority
 def controller_faults(tmp: Path) -> list[FaultResult]:
     """Faults on the inputs of a real controller process (real-time mode, law pid)."""
     rows: list[FaultResult] = []
@@ -248,7 +268,8 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
     g = graph.Graph()
     try:
         g.start('controller', graph.node_command(
-            'controller', {'law': 'pid', 'mode': Mode.REALTIME}), tmp / 'logs_controller')
+            'controller', {'law': 'pid', 'mode': Mode.REALTIME}, realtime=True),
+            tmp / 'logs_controller')
         probe.wait_for_subscribers('encoder')
         probe.wait_for_subscribers('reference')
         rig = RigStream(probe)
@@ -432,6 +453,7 @@ def controller_lockstep_faults(tmp: Path) -> list[FaultResult]:
 
 
 # ----------------------------------------------------------------------------- plant
+@at_rig_priority
 def plant_faults(tmp: Path) -> list[FaultResult]:
     """Faults on the command input of a real plant process (real-time mode)."""
     rows: list[FaultResult] = []
@@ -447,7 +469,7 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
         # No controller: the plant's start gate waits for the probe's encoder subscription.
         g.start('plant', graph.node_command('plant', {
             'mode': Mode.REALTIME, 'sim.duration': 0.0,
-            'sim.required_subscribers': ['encoder=1']}), tmp / 'logs_plant')
+            'sim.required_subscribers': ['encoder=1']}, realtime=True), tmp / 'logs_plant')
         probe.wait_for_subscribers('valve_command')
         if probe.rx['encoder'].first(time.monotonic(), lambda m: True, 20.0) is None:
             raise graph.GraphError('plant sent no sample:\n' + g.tail('plant'))
