@@ -13,6 +13,7 @@ from rclpy.node import Node
 
 from vdc_common import exit_watchdog, realtime
 from vdc_common.realtime import RealtimeConfig
+from vdc_ros_common import entry
 
 EXIT_RUNTIME_FAULT = 1
 EXIT_BAD_PARAMETER = 2
@@ -57,7 +58,7 @@ class ShutdownSignals:
     a late SIGINT would then kill the process (exit -2).
     """
 
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+    SIGNALS = entry.SIGNALS
 
     def __init__(self) -> None:
         self.received = 0
