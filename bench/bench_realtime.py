@@ -15,8 +15,13 @@ a memory stream, normal priority), adding one lever per row:
    loop at SCHED_FIFO 50 with 5's settings, trajectory and recorder at nice -10), first
    without the file's two wakeup levers (``realtime.cpu_latency: -1``, and the plant
    sleeping to its 1 kHz timer: ``realtime.spin_margin: 0``), then with the CPU latency
-   limit of 0 (idle CPUs poll), then as the file sets it: also the plant polls its wait
-   set (zero-timeout waits) for the last ``spin_margin`` before each tick.
+   limit of 0 (idle CPUs poll), then also the plant polls its wait set (zero-timeout
+   waits) for the last ``spin_margin`` before each tick, both loop processes on any CPU;
+7. rows 1 to 6 run on ``config/fastdds.xml`` without its writer entry (Fast DDS's 3 s
+   heartbeat, the profile until issue 12's ninth stop); then the profile as it is (every
+   writer's heartbeat every 100 ms);
+8. then ``config/realtime.yaml`` as it is: also the loop's two ends on a CPU each (plant on
+   0, controller on 1, ``realtime.cpu_affinity``).
 
 Before the graph's rows, idle and under the load: **the platform's floor**, a thread at
 SCHED_FIFO 99 that only sleeps to 1 ms deadlines (``vdc_testing.sleeper``, what cyclictest
@@ -24,7 +29,7 @@ measures), no ROS and nothing else; then the same thread as the plant runs, with
 wakeup latency limited to 0 and a busy wait for the last 0.3 ms before each deadline. Its
 period is what the machine itself delivers; a loop cannot beat it.
 
-Rows 4 to 6 use the LeanExecutor.
+Rows 4 to 8 use the LeanExecutor.
 
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
@@ -35,10 +40,12 @@ on (a /controller_status with the sample's stamp). The goal
 """
 
 import json
+import os
 import re
 import subprocess
 import sys
 import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,6 +53,7 @@ import numpy as np
 
 from vdc_bags import bagio
 from vdc_bringup import graph
+from vdc_experiments import config
 from vdc_testing.load import BackgroundLoad
 
 DURATION = 20.0
@@ -64,6 +72,7 @@ class Lever:
     floor_spin: float = 0.0  # [s] the sleeper busy-waits this long before each deadline
     floor_latency: int = -1  # [us] the sleeper holds /dev/cpu_dma_latency at this
     plant_params: dict[str, object] = field(default_factory=dict)
+    default_heartbeat: bool = True  # the profile without its writer entry (Fast DDS's 3 s)
 
 
 SINGLE = Lever('SingleThreadedExecutor', {'realtime.executor': 'single'})
@@ -75,19 +84,45 @@ LOOP_FREEZE = Lever('+ loop gc.freeze and mlockall', {'realtime.executor': 'lean
                     loop_params={'realtime.priority': PRIORITY, 'realtime.gc_freeze': True,
                                  'realtime.lock_memory': True})
 ROLE_BASE = Lever('+ every node by role, no wakeup levers', {'realtime.executor': 'lean'},
-                  loop_params={'realtime.cpu_latency': -1}, realtime=True,
-                  plant_params={'realtime.spin_margin': 0.0})
+                  loop_params={'realtime.cpu_latency': -1, 'realtime.cpu_affinity': ''},
+                  realtime=True,
+                  plant_params={'realtime.spin_margin': 0.0, 'realtime.cpu_affinity': ''})
+UNPINNED = {'realtime.cpu_affinity': ''}  # config/realtime.yaml's but on any CPU
 ROLE_QOS = Lever('+ CPU latency limit 0 (idle CPUs poll)', {'realtime.executor': 'lean'},
-                 realtime=True, plant_params={'realtime.spin_margin': 0.0})
-ALL_FIFO = Lever('+ plant spins to its tick (config/realtime.yaml)',
-                 {'realtime.executor': 'lean'}, realtime=True)
+                 loop_params=UNPINNED, realtime=True,
+                 plant_params={'realtime.spin_margin': 0.0, **UNPINNED})
+ROLE_SPIN = Lever('+ plant spins to its tick', {'realtime.executor': 'lean'},
+                  loop_params=UNPINNED, realtime=True, plant_params=UNPINNED)
+HEARTBEAT = Lever('+ writer heartbeat 100 ms (config/fastdds.xml)',
+                  {'realtime.executor': 'lean'}, loop_params=UNPINNED, realtime=True,
+                  plant_params=UNPINNED, default_heartbeat=False)
+ALL_FIFO = Lever('+ loop pinned, a CPU each (config/realtime.yaml)',
+                 {'realtime.executor': 'lean'}, realtime=True, default_heartbeat=False)
 FLOOR = Lever('platform floor: SCHED_FIFO 99 sleeper alone', floor=True)
 FLOOR_RIG = Lever('floor, as the plant: CPU latency 0, spin 0.3 ms', floor=True,
                   floor_spin=3e-4, floor_latency=0)
 ROWS = [('idle', FLOOR), ('idle', FLOOR_RIG), ('idle', SINGLE), ('idle', LEAN),
-        ('idle', ROLE_BASE), ('idle', ALL_FIFO), ('load', FLOOR), ('load', FLOOR_RIG),
-        ('load', SINGLE), ('load', EVENTS), ('load', LEAN), ('load', LOOP_FIFO),
-        ('load', LOOP_FREEZE), ('load', ROLE_BASE), ('load', ROLE_QOS), ('load', ALL_FIFO)]
+        ('idle', ROLE_BASE), ('idle', ROLE_SPIN), ('idle', HEARTBEAT), ('idle', ALL_FIFO),
+        ('load', FLOOR), ('load', FLOOR_RIG), ('load', SINGLE), ('load', EVENTS),
+        ('load', LEAN), ('load', LOOP_FIFO), ('load', LOOP_FREEZE), ('load', ROLE_BASE),
+        ('load', ROLE_QOS), ('load', ROLE_SPIN), ('load', HEARTBEAT), ('load', ALL_FIFO)]
+
+
+def default_heartbeat_profile(out: Path) -> Path:
+    """``config/fastdds.xml`` without its default data_writer entry, written to ``out``.
+
+    The writers then have Fast DDS's own timing (a heartbeat every 3 s), as the suite's
+    profile had until issue 12's ninth stop; everything else (UDP only, 4 MiB buffers) is
+    the same.
+    """
+    ns = 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'
+    ET.register_namespace('', ns)
+    tree = ET.parse(config.CONFIG_DIR / 'fastdds.xml')
+    profiles = tree.getroot().find(f'{{{ns}}}profiles')
+    for writer in profiles.findall(f'{{{ns}}}data_writer'):
+        profiles.remove(writer)
+    tree.write(out, encoding='UTF-8', xml_declaration=True)
+    return out
 
 
 def deadman_events(bag: Path) -> int:
@@ -120,9 +155,20 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
     if lever.floor:
         return measure_floor(lever)
     bag = tmp / 'rec'
-    g = graph.start_realtime('vdc_bsi', DURATION, tmp / 'logs', bag,
-                             node_params=lever.node_params, loop_params=lever.loop_params,
-                             realtime=lever.realtime, plant_params=lever.plant_params)
+    profile = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+    if lever.default_heartbeat:
+        tmp.mkdir(parents=True, exist_ok=True)
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(
+            default_heartbeat_profile(tmp / 'fastdds_default_heartbeat.xml'))
+    try:
+        g = graph.start_realtime('vdc_bsi', DURATION, tmp / 'logs', bag,
+                                 node_params=lever.node_params, loop_params=lever.loop_params,
+                                 realtime=lever.realtime, plant_params=lever.plant_params)
+    finally:
+        if profile is None:
+            os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
+        else:
+            os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = profile
     g.wait('plant', timeout=DURATION + 60)
     ticks = int(re.findall(r'run complete: (\d+) ticks', g.logs['plant'].read_text())[-1])
     g.stop()

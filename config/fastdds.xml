@@ -20,6 +20,16 @@
   rmw_fastrtps adds its own shared-memory transport under ROS_AUTOMATIC_DISCOVERY_RANGE=
   LOCALHOST whatever this file says, so the suite keeps to localhost with the whitelist of
   fastdds_localhost.xml instead.
+
+  Every writer's heartbeat every 100 ms instead of Fast DDS's 3 s (the default data_writer
+  profile; rmw_fastrtps sets the ROS QoS over it and leaves its timing). Estimate, measured
+  (issue 12, ninth stop; docs/realtime.md, "The heartbeat"): with 3 s, a reliable 1 kHz writer
+  with the 1000-deep history of topics.DATA_QOS had its readers' acknowledgements come in
+  for a whole history at once, and its process's receive thread spent 2-3 ms taking the
+  acknowledged samples out of it (perf: WriterHistory::matches_change, find_change_nts)
+  while the writer waited: about three times a second the plant's tick stalled 2-5 ms and
+  the loop lost ticks, and under the background load the period's maximum was 6-54 ms.
+  With 100 ms, in the same run: 2.7-3.4 ms, no tick lost, no dead-man event.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -39,5 +49,13 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+    <data_writer profile_name="vdc_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
   </profiles>
 </dds>

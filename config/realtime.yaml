@@ -18,6 +18,7 @@ hydraulic_plant_sim:
   ros__parameters:
     realtime.cpu_latency: 0         # [us] estimate, measured (bench_realtime.py): idle CPUs poll (PM QoS; cyclictest's default)
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: ros2_control controller_manager's default thread_priority 50
+    realtime.cpu_affinity: '0'      # [-] estimate, measured (bench_realtime.py): the loop's two ends on a core each (controller on 1); on a rig, an isolated core (docs/realtime.md)
     realtime.spin_margin: 0.0003    # [s] estimate, measured (bench_realtime.py, the sleeper's --spin): poll the last 0.3 ms to each tick
     realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
@@ -25,12 +26,14 @@ hardware_bridge:
   ros__parameters:
     realtime.cpu_latency: 0         # [us] estimate, measured (bench_realtime.py): idle CPUs poll (PM QoS; cyclictest's default)
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: the loop's I/O end, as the plant
+    realtime.cpu_affinity: '0'      # [-] estimate: the loop's I/O end on its own core, as the plant
     realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 vdc_controller:
   ros__parameters:
     realtime.cpu_latency: 0         # [us] estimate, measured (bench_realtime.py): idle CPUs poll (PM QoS; cyclictest's default)
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: the loop, as the plant
+    realtime.cpu_affinity: '1'      # [-] estimate, measured (bench_realtime.py): the loop's other end, off the plant's or bridge's core
     realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 trajectory_gen:

@@ -188,6 +188,28 @@ def test_every_node_gets_common_yaml_after_its_own_file():
         assert cmd[-2:] == ['-p', 'mode:=realtime']
 
 
+def test_an_empty_string_override_reaches_the_node_as_an_empty_string():
+    """``-p name:=`` with nothing after it fails rcl's init; the command quotes it instead.
+
+    (``bench_realtime`` runs the loop on any CPU with ``realtime.cpu_affinity: ''`` over
+    config/realtime.yaml's.)
+    """
+    import rclpy
+    from rclpy.context import Context
+
+    cmd = graph.node_command('plant', {'realtime.cpu_affinity': '', 'sim.duration': 2.0})
+    context = Context()
+    rclpy.init(args=cmd, context=context)
+    try:
+        node = rclpy.create_node(graph.NODES['plant'][0], context=context,
+                                 automatically_declare_parameters_from_overrides=True)
+        assert node.get_parameter('realtime.cpu_affinity').value == ''
+        assert node.get_parameter('sim.duration').value == 2.0
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
 def last_status(bag: Path, topic: str):
     return list(bagio.topic_messages(bag, topic))[-1][1]
 

@@ -193,6 +193,8 @@ def node_command(node: str, params: dict[str, object] | None = None,
             text = 'true' if value else 'false'
         elif isinstance(value, Mode):
             text = value.value
+        elif value == '':
+            text = "''"  # an empty YAML value: rcl refuses '-p name:=' at init
         else:
             text = str(value)
         cmd += ['-p', f'{name}:={text}']

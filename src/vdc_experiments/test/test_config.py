@@ -136,6 +136,25 @@ def test_the_localhost_profile_is_the_profile_on_loopback_only():
     assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] != 'LOCALHOST'
 
 
+def writer_heartbeat(path: Path) -> float:
+    """The heartbeat period of a Fast DDS profile's default data_writer [s]."""
+    import xml.etree.ElementTree as ET
+
+    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(path).getroot()
+    period = root.find('d:profiles/d:data_writer[@is_default_profile="true"]/d:times/'
+                       'd:heartbeatPeriod', ns)
+    return int(period.findtext('d:sec', namespaces=ns)) + int(
+        period.findtext('d:nanosec', namespaces=ns)) * 1e-9
+
+
+def test_both_profiles_give_every_writer_a_short_heartbeat():
+    """fastdds.xml: with Fast DDS's 3 s the 1 kHz writers stalled their loop (it says why)."""
+    period = writer_heartbeat(config.CONFIG_DIR / 'fastdds.xml')
+    assert period == writer_heartbeat(config.CONFIG_DIR / config.LOCALHOST_PROFILE)
+    assert 0.0 < period <= 0.1
+
+
 def test_dds_environment_names_a_bad_line(tmp_path):
     path = tmp_path / 'dds.env'
     path.write_text('# comment\n\nA_B=1\nnot a setting\n')
