@@ -34,17 +34,19 @@ def run(record: bool, executor: str, tmp: Path,
     g = graph.start_lockstep('vdc_bsi', DURATION, logs, bag,
                              node_params={'realtime.executor': executor}, composed=composed)
     plant_log = logs / 'plant.log'
-    deadline = time.monotonic() + 60
-    while 'graph ready' not in plant_log.read_text() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    time.sleep(1.0)
-    start = {name: cpu_seconds(p.pid) for name, p in g.processes.items()}
-    t0 = time.monotonic()
-    time.sleep(3.0)  # a window inside the run: CPU shares of the steady lock-step loop
-    end = {name: cpu_seconds(p.pid) for name, p in g.processes.items()}
-    window = time.monotonic() - t0
-    g.wait('plant', timeout=600)
-    g.stop()
+    try:  # a node that fails must not leave the others running into the next row
+        deadline = time.monotonic() + 60
+        while 'graph ready' not in plant_log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        start = {name: cpu_seconds(p.pid) for name, p in g.processes.items()}
+        t0 = time.monotonic()
+        time.sleep(3.0)  # a window inside the run: CPU shares of the steady lock-step loop
+        end = {name: cpu_seconds(p.pid) for name, p in g.processes.items()}
+        window = time.monotonic() - t0
+        g.wait('plant', timeout=600)
+    finally:
+        g.stop()
     stamps = [float(s) for s in re.findall(
         r'\[(\d+\.\d+)\] \[hydraulic_plant_sim\]: (?:graph ready|run complete)',
         plant_log.read_text())]

@@ -169,9 +169,15 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
             os.environ.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)
         else:
             os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = profile
-    g.wait('plant', timeout=DURATION + 60)
-    ticks = int(re.findall(r'run complete: (\d+) ticks', g.logs['plant'].read_text())[-1])
-    g.stop()
+    try:  # a plant that fails must not leave the other nodes running into the next row
+        g.wait('plant', timeout=DURATION + 60)
+        done = re.findall(r'run complete: (\d+) ticks', g.logs['plant'].read_text())
+    finally:
+        g.stop()
+    if not done:
+        raise RuntimeError(f'{lever.label}: the plant did not complete its run:\n'
+                           f'{g.tail("plant")}')
+    ticks = int(done[-1])
     log = bagio.read_run(bag)
     keep = log['t'] > log['t'][0] + 2.0
     period = log['period'][keep]
