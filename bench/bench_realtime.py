@@ -83,11 +83,10 @@ LOOP_FIFO = Lever(f'+ loop at SCHED_FIFO {PRIORITY}', {'realtime.executor': 'lea
 LOOP_FREEZE = Lever('+ loop gc.freeze and mlockall', {'realtime.executor': 'lean'},
                     loop_params={'realtime.priority': PRIORITY, 'realtime.gc_freeze': True,
                                  'realtime.lock_memory': True})
-ROLE_BASE = Lever('+ every node by role, no wakeup levers', {'realtime.executor': 'lean'},
-                  loop_params={'realtime.cpu_latency': -1, 'realtime.cpu_affinity': ''},
-                  realtime=True,
-                  plant_params={'realtime.spin_margin': 0.0, 'realtime.cpu_affinity': ''})
 UNPINNED = {'realtime.cpu_affinity': ''}  # config/realtime.yaml's but on any CPU
+ROLE_BASE = Lever('+ every node by role, no wakeup levers', {'realtime.executor': 'lean'},
+                  loop_params={'realtime.cpu_latency': -1, **UNPINNED}, realtime=True,
+                  plant_params={'realtime.spin_margin': 0.0, **UNPINNED})
 ROLE_QOS = Lever('+ CPU latency limit 0 (idle CPUs poll)', {'realtime.executor': 'lean'},
                  loop_params=UNPINNED, realtime=True,
                  plant_params={'realtime.spin_margin': 0.0, **UNPINNED})

@@ -90,12 +90,20 @@ def test_bad_common_file_is_named(tmp_path):
                                     common=tmp_path / 'missing' / 'common.yaml')
 
 
-def profile_transports(path):
-    """The Fast DDS profile's default participant: (builtin transports on, its transports)."""
+PROFILE_NS = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+
+
+def profile_root(path: Path):
+    """The root element of a Fast DDS XML profile."""
     import xml.etree.ElementTree as ET
 
-    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
-    root = ET.parse(path).getroot()
+    return ET.parse(path).getroot()
+
+
+def profile_transports(path):
+    """The Fast DDS profile's default participant: (builtin transports on, its transports)."""
+    ns = PROFILE_NS
+    root = profile_root(path)
     participant = root.find('d:profiles/d:participant[@is_default_profile="true"]', ns)
     builtin = participant.findtext('d:rtps/d:useBuiltinTransports', namespaces=ns)
     ids = [e.text for e in participant.findall('d:rtps/d:userTransports/d:transport_id', ns)]
@@ -138,12 +146,9 @@ def test_the_localhost_profile_is_the_profile_on_loopback_only():
 
 def writer_heartbeat(path: Path) -> float:
     """The heartbeat period of a Fast DDS profile's default data_writer [s]."""
-    import xml.etree.ElementTree as ET
-
-    ns = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
-    root = ET.parse(path).getroot()
-    period = root.find('d:profiles/d:data_writer[@is_default_profile="true"]/d:times/'
-                       'd:heartbeatPeriod', ns)
+    ns = PROFILE_NS
+    period = profile_root(path).find(
+        'd:profiles/d:data_writer[@is_default_profile="true"]/d:times/d:heartbeatPeriod', ns)
     return int(period.findtext('d:sec', namespaces=ns)) + int(
         period.findtext('d:nanosec', namespaces=ns)) * 1e-9
 
