@@ -99,6 +99,37 @@ def test_two_lock_step_runs_record_identical_messages(bags, other):
         assert first[topic] == second[topic], topic
 
 
+def test_the_composed_loop_by_direct_calls_answers_as_separate_processes(bags, tmp_path):
+    """Only /controller_status recorded: the loop's other topics are intra-process calls.
+
+    With nothing outside the composed process subscribed to them, encoder, pressures,
+    reference and valve_command never reach DDS (``vdc_ros_common.intra_process``);
+    the status, which carries every input and the law's output of each tick, must still be
+    the separate processes' to the byte.
+    """
+    required = [entry for entry in graph.required_subscribers(False)
+                if not entry.startswith(('controller_status=', '/clock='))]
+    # the recorder's status subscription; /clock: the trajectory's two, the controller's,
+    # and the recorder's time source
+    required += ['controller_status=1', '/clock=4']
+    bag = run_graph(tmp_path, 'vdc_adaptive', 'direct', composed=True,
+                    recorder_params={'include': '^/controller_status$'},
+                    # the plant's list, and the trajectory's (the composed process's
+                    # nodes each read their own)
+                    plant_params={'sim.required_subscribers': required,
+                                  'required_subscribers': required})
+    direct = bagio.raw_messages(bag)
+    assert set(direct) == {'/controller_status'}
+    first = bagio.raw_messages(bags['first'])['/controller_status']
+    assert len(direct['/controller_status']) == TICKS
+    assert direct['/controller_status'] == first
+    log = (tmp_path / 'logs_direct' / 'plant.log').read_text()
+    # /clock: the recorder's time source follows it
+    assert (f'by direct call (messages) /encoder ({TICKS}), /pressures ({TICKS}), '
+            f'/reference ({TICKS}), /valve_command ({TICKS}); '
+            'on DDS, subscribed elsewhere: /clock') in log
+
+
 @pytest.mark.parametrize('law, name', [('vdc_adaptive', 'first'), ('pid', 'pid')])
 def test_lock_step_run_matches_the_offline_run(bags, law, name):
     log = bagio.read_run(bags[name])

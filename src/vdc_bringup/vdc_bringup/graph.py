@@ -431,7 +431,8 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
                    plant_params: dict[str, object] | None = None,
                    group: bool = False, namespace: str = '',
                    node_params: dict[str, object] | None = None,
-                   composed: bool = False) -> Graph:
+                   composed: bool = False,
+                   recorder_params: dict[str, object] | None = None) -> Graph:
     """Start plant, trajectory, controller (and recorder if ``bag``) in lock-step mode.
 
     ``composed``: the plant, the trajectory and the controller in one process
@@ -439,15 +440,17 @@ def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
     run. ``group``: the graph's processes in a process group of their own (``Graph``).
     ``namespace``: every node in it, with the graph's own /clock (``namespace_arguments``),
     so that several graphs run at once. ``node_params``: parameters for every node, e.g.
-    ``{'realtime.executor': 'events'}`` (``bench_lockstep``).
+    ``{'realtime.executor': 'events'}`` (``bench_lockstep``). ``recorder_params``: the
+    recorder's own, e.g. ``{'include': '^/controller_status$'}``.
     """
     graph = Graph(group=group)
     mode = Mode.LOCKSTEP
     ns = namespace_arguments(namespace)
     every = dict(node_params or {})
     if bag is not None:
-        graph.start('recorder', node_command('recorder', {'output': str(bag), **every},
-                                             use_sim_time=True, ros_args=ns), log_dir)
+        graph.start('recorder', node_command(
+            'recorder', {'output': str(bag), **every, **(recorder_params or {})},
+            use_sim_time=True, ros_args=ns), log_dir)
     required = required_subscribers(bag is not None)
     # Each node's own values; the composed process gets all three (its nodes each declare
     # their own, and ignore the others').

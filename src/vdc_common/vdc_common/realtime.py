@@ -74,6 +74,10 @@ class RealtimeConfig:
             node's thread stops sleeping and polls up to it, 0..``SPIN_MARGIN_MAX``; the
             timer's callback then starts on time instead of after the timer interrupt and
             the CPU's exit from idle (``vdc_ros_common.lean_executor``); 0 = sleep [s].
+        intra_process: with the ``lean`` executor, messages between the process's own
+            nodes are direct calls while nothing else subscribes, and a volatile topic
+            nobody subscribes to is not published (``vdc_ros_common.intra_process``);
+            the other executors ignore it.
     """
 
     priority: int = 0
@@ -84,6 +88,7 @@ class RealtimeConfig:
     executor: str = 'lean'
     spin_margin: float = 0.0
     cpu_latency: int = -1
+    intra_process: bool = True
 
     def validate(self) -> RealtimeConfig:
         """Check the values, return self.

@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -69,9 +70,13 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.waitable import NumberOfEntities
 
+from vdc_ros_common.intra_process import Queue, Route, build_routes
+
 _NS_PER_S = 1_000_000_000
 #: How often the QoS event handlers are put into the wait set and checked [s].
 EVENT_PERIOD = 0.1
+#: The longest run of intra-process deliveries between two polls of the wait set [s].
+LOCAL_BUDGET = 1e-3
 
 
 class _Entities:
@@ -157,7 +162,8 @@ def signature(nodes: list[Node], guards: list[Any]) -> tuple[int, ...]:
     out = [id(g) for g in guards]
     for node in nodes:
         out += (id(node), len(node._subscriptions), len(node._timers), len(node._guards),
-                len(node._clients), len(node._services), len(node._Node__waitables))
+                len(node._clients), len(node._services), len(node._Node__waitables),
+                len(node._publishers))
     return tuple(out)
 
 
@@ -169,7 +175,8 @@ class LeanExecutor(Executor):
     _sigint_gc = None
 
     def __init__(self, *, context: Context | None = None,
-                 event_period: float = EVENT_PERIOD, spin_margin: float = 0.0) -> None:
+                 event_period: float = EVENT_PERIOD, spin_margin: float = 0.0,
+                 intra_process: bool = False) -> None:
         """Build the executor.
 
         Args:
@@ -178,9 +185,15 @@ class LeanExecutor(Executor):
                 wakeup.
             spin_margin: how long before a wall-clock timer is due the wait ends and
                 zero-timeout polls take over [s]; 0: the wait lasts until the timer.
+            intra_process: deliver messages between its nodes by direct call
+                (``vdc_ros_common.intra_process``).
         """
         super().__init__(context=context)
         self.event_period = event_period
+        self.intra_process = intra_process
+        self._local: Queue = deque()
+        self._routes: list[Route] = []
+        self._thread = threading.get_ident()
         self.spin_margin_ns = int(round(spin_margin * _NS_PER_S))
         self._events_due = 0.0  # [s, monotonic] the next QoS event poll
         self._entities: _Entities | None = None
@@ -194,6 +207,8 @@ class LeanExecutor(Executor):
         self.callbacks = 0
         #: Zero-timeout polls made before a timer (``spin_margin``) [-].
         self.spins = 0
+        #: Callbacks called from the intra-process queue (part of ``callbacks``) [-].
+        self.local_calls = 0
 
     def spin(self) -> None:
         """Run callbacks until the context shuts down or ``shutdown()`` is called."""
@@ -207,6 +222,12 @@ class LeanExecutor(Executor):
         """A node created an entity (``Node._wake_executor``): rebuild, and wake the wait."""
         self._rebuild = True
         super().wake()
+
+    def remove_node(self, node: Node) -> None:
+        """Stop spinning ``node``; its publishers get their own ``publish`` back."""
+        self._uninstall_routes()
+        self._rebuild = True
+        super().remove_node(node)
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         """Stop: wake the spin, wait for its wakeup to end (``None``: as long as it takes).
@@ -226,6 +247,7 @@ class LeanExecutor(Executor):
         if not acquired:
             return False
         try:
+            self._uninstall_routes()
             return super().shutdown(timeout_sec)
         finally:
             self._busy.release()
@@ -255,9 +277,55 @@ class LeanExecutor(Executor):
         if self._rebuild or cached is None or cached.signature != signature(nodes, guards):
             cached = self._entities = _Entities(nodes, guards, self._context)
             self._rebuild = False
+            if self.intra_process:
+                self._install_routes(nodes)
         return cached
 
+    def _install_routes(self, nodes: list[Node]) -> None:
+        """Routes for the nodes' publishers as they are now (a switch to DDS is kept)."""
+        on_dds = {id(route.publisher) for route in self._routes if route.dds}
+        self._uninstall_routes()
+        self._routes = build_routes(nodes, self._local, self._thread, on_dds)
+        for route in self._routes:
+            route.install()
+
+    def intra_process_report(self) -> str | None:
+        """One line on the routes with local subscriptions: by direct call or on DDS."""
+        local = sorted((r for r in self._routes if r.callbacks),
+                       key=lambda r: r.publisher.topic_name)
+        if not local:
+            return None
+        direct = [f'{r.publisher.topic_name} ({r.direct})' for r in local if not r.dds]
+        dds = [r.publisher.topic_name for r in local if r.dds]
+        return ('intra-process: by direct call (messages) ' + (', '.join(direct) or 'none')
+                + '; on DDS, subscribed elsewhere: ' + (', '.join(dds) or 'none'))
+
+    def _uninstall_routes(self) -> None:
+        for route in self._routes:
+            route.uninstall()
+        self._routes = []
+
+    def _deliver_local(self) -> None:
+        """Call the queued intra-process deliveries, for up to ``LOCAL_BUDGET``.
+
+        The callbacks queue more (a lock-step tick is a chain of them); the budget bounds
+        how long the wait set, with its timers and services, goes unpolled.
+        """
+        queue = self._local
+        context = self._context
+        deadline = time.monotonic() + LOCAL_BUDGET
+        while queue:
+            callback, msg = queue.popleft()
+            self.local_calls += 1
+            self._call(callback, msg)
+            if time.monotonic() >= deadline or not context.ok() or self._is_shutdown:
+                return
+
     def _run_once(self, timeout_sec: float | None) -> None:
+        thread = threading.get_ident()
+        if thread != self._thread:  # routes tell the spinning thread from others
+            self._thread = thread
+            self._rebuild = True
         with self._busy:
             self._wake_and_run(timeout_sec)
 
@@ -266,6 +334,12 @@ class LeanExecutor(Executor):
             raise ShutdownException()
         self._run_tasks()
         entities = self._snapshot()
+        if self._local:
+            self._deliver_local()
+            if self._is_shutdown:
+                raise ShutdownException()
+            if not self._context.ok():
+                raise ExternalShutdownException()
         now = time.monotonic()
         poll = now >= self._events_due
         if poll:
@@ -277,7 +351,9 @@ class LeanExecutor(Executor):
         if not poll and entities.has_events:  # wake for the next poll at the latest
             due = max(0, int((self._events_due - now) * _NS_PER_S))
             timeout_ns = due if timeout_ns < 0 else min(timeout_ns, due)
-        if self.spin_margin_ns:
+        if self._local:  # deliveries still queued: a poll, not a wait
+            timeout_ns = 0
+        elif self.spin_margin_ns:
             timeout_ns = self._spin_to_timer(entities.timers, timeout_ns)
         ws.wait(timeout_ns)
         if self._is_shutdown:

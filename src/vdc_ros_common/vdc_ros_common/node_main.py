@@ -196,7 +196,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
             if signals.received:  # (an executor built on a shut-down context fails)
                 return 0
             kind = config.executor
-            executor = make_executor(kind, config.spin_margin)
+            executor = make_executor(kind, config.spin_margin, config.intra_process)
             for node in nodes:
                 executor.add_node(node)
         except Exception:
@@ -219,6 +219,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
         pass
     finally:
         signals.ignore()
+        report = getattr(executor, 'intra_process_report', None)
+        if len(nodes) > 1 and callable(report) and report() is not None:
+            nodes[0].get_logger().info(report())
         if executor is not None:
             # A spin that ended inside a callback (a publish after the context was shut
             # down) leaves the executor's wait generator suspended with the node's handles
@@ -253,8 +256,12 @@ def arm_teardown_watchdog(name: str, code: int) -> exit_watchdog.ExitWatchdog | 
         f'node closed (known Fast DDS / rclpy hang); exiting with code {code}; errno')
 
 
-def make_executor(kind: str, spin_margin: float = 0.0) -> Executor:
-    """An executor of one of ``vdc_common.realtime.EXECUTORS`` (``spin_margin``: lean's)."""
+def make_executor(kind: str, spin_margin: float = 0.0, intra_process: bool = False
+                  ) -> Executor:
+    """An executor of one of ``vdc_common.realtime.EXECUTORS``.
+
+    ``spin_margin`` and ``intra_process`` are the lean executor's (``LeanExecutor``).
+    """
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
 
@@ -262,7 +269,7 @@ def make_executor(kind: str, spin_margin: float = 0.0) -> Executor:
     if kind == 'lean':
         from vdc_ros_common.lean_executor import LeanExecutor
 
-        return LeanExecutor(spin_margin=spin_margin)
+        return LeanExecutor(spin_margin=spin_margin, intra_process=intra_process)
     return SingleThreadedExecutor()
 
 

@@ -314,7 +314,8 @@ REALTIME_DEFAULTS: dict[str, Any] = {'realtime.priority': _REALTIME.priority,
                                      'realtime.gc_freeze': _REALTIME.freeze_gc,
                                      'realtime.executor': _REALTIME.executor,
                                      'realtime.spin_margin': _REALTIME.spin_margin,
-                                     'realtime.cpu_latency': _REALTIME.cpu_latency}
+                                     'realtime.cpu_latency': _REALTIME.cpu_latency,
+                                     'realtime.intra_process': _REALTIME.intra_process}
 REALTIME_DESCRIPTIONS = {
     'realtime.priority': 'SCHED_FIFO priority of every thread, 1..99; 0 = normal scheduler '
                          '(needs CAP_SYS_NICE; refused: one WARN, runs on) [-]',
@@ -330,6 +331,9 @@ REALTIME_DESCRIPTIONS = {
     'realtime.cpu_latency': 'hold /dev/cpu_dma_latency at this limit while the node runs: '
                             '0 = idle CPUs poll; -1 = the system setting (needs root; refused: '
                             'one WARN, runs on) [us]',
+    'realtime.intra_process': 'lean executor: messages between the nodes of this process '
+                              'by direct call while nothing else subscribes; volatile '
+                              'topics without subscribers not published [-]',
 }
 
 
@@ -370,6 +374,7 @@ def declare_realtime(node: Node) -> RealtimeConfig:
                               freeze_gc=bool(values['realtime.gc_freeze']),
                               executor=str(values['realtime.executor']),
                               spin_margin=float(values['realtime.spin_margin']),
-                              cpu_latency=int(values['realtime.cpu_latency'])).validate()
+                              cpu_latency=int(values['realtime.cpu_latency']),
+                              intra_process=bool(values['realtime.intra_process'])).validate()
     except RealtimeError as exc:
         raise ParameterError(str(exc)) from None
