@@ -2,12 +2,13 @@
 
 ROS 2 composition for rclpy (issue 12): the same three node classes that ``ros2 run``
 starts one per process (``hydraulic_plant_sim``, ``trajectory_gen``, ``vdc_controller``)
-are built in one process and spun by one executor. They share one DDS participant, so the
-messages between them take Fast DDS's intra-process path: no UDP send and receive, and no
-switch between processes on the critical path of a tick. Every topic is still published on
-DDS, so a recorder, ``ros2 topic echo`` or a second controller in another process sees
-the same graph as with separate processes, and the bags are byte-identical
-(``test_graph.py``).
+are built in one process and spun by one executor. With the lean executor's
+intra-process delivery (``realtime.intra_process``, on by default) a message from one of
+them to another is a direct call while nothing outside the process subscribes to its topic:
+no serialization, no DDS history, no wakeup; a topic that something else subscribes to (the
+recorder, ``ros2 topic echo``, a node of another process) goes through DDS as before, so
+each sees the same graph as with separate processes, and the bags are byte-identical
+(``test_graph.py``; ``vdc_ros_common.intra_process``).
 
 Lock-step only: the controller and the trajectory follow the plant's /clock
 (``use_sim_time`` true, set here on those two only), the plant keeps the steady clock. A

@@ -31,6 +31,12 @@ late (p99) sleeping, 0.00-0.03 ms with 0.3 ms of spin, idle and under the backgr
 (docs/realtime.md). The price is the spin's CPU, ``spin_margin`` per timer period, on the
 node's thread.
 
+**Intra-process delivery** (``intra_process=True``, ``realtime.intra_process``): a message
+between two of its nodes is a direct call, queued and run before the next wait, while no
+subscriber elsewhere is matched (``vdc_ros_common.intra_process``); at most
+``LOCAL_BUDGET`` of such calls run between two polls of the wait set, so timers, services
+and a shutdown are served meanwhile.
+
 What it does not do, and where that matters:
 
 * **Callback groups** are not consulted: one thread runs every callback, so a mutually
