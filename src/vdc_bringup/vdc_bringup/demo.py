@@ -8,7 +8,8 @@ bags, not from memory. Writes ``<out>/<law>/`` (rosbag2: metadata.yaml + .mcap),
 ``<out>/summary.json`` (the offline experiment's keys) and ``<out>/results.md``.
 
 ``--loop composed`` (the default) runs the plant, the trajectory and the controller in one
-process (``vdc_bringup.composed``; about 1.4x the rate: ``bench/bench_lockstep.py``),
+process (``vdc_bringup.composed``; with the recorder about 1.2x the rate of separate
+processes: ``bench/bench_lockstep.py``),
 ``--loop separate`` each in its own, as ``ros2 run`` starts them; the recorder is always a
 process of its own, and the bags of the two are byte-identical (``test_graph.py``).
 
