@@ -180,6 +180,17 @@ def test_what_a_direct_call_cannot_serve_keeps_the_publishers_own_publish(pair, 
     assert all(r.publisher is not pub for r in executor._routes)
 
 
+@pytest.mark.parametrize('subscribed', [False, True])
+def test_a_message_of_another_type_is_refused_as_rclpy_refuses_it(pair, subscribed):
+    talker, listener, executor = pair
+    pub = talker.create_publisher(Int64, TOPIC, 10)
+    if subscribed:
+        listener.create_subscription(Int64, TOPIC, lambda m: None, 10)
+    route_of(executor, pub)
+    with pytest.raises(TypeError, match='Expected'):
+        pub.publish(QoSProfile(depth=1))
+
+
 def test_a_publish_from_another_thread_reaches_the_subscriber_through_dds(pair):
     talker, listener, executor = pair
     pub = talker.create_publisher(Int64, TOPIC, 10)

@@ -102,6 +102,8 @@ class Route:
         if self.dds:
             self._publish(msg)
             return
+        if not isinstance(msg, (self.publisher.msg_type, bytes)):  # as rclpy's publish
+            raise TypeError(f'Expected {self.publisher.msg_type}, got {type(msg)}')
         callbacks = self.callbacks
         elsewhere = self._count() > len(callbacks)
         if not callbacks:
@@ -114,8 +116,6 @@ class Route:
             self.dds = True
             self._publish(msg)
             return
-        if not isinstance(msg, self.publisher.msg_type):
-            raise TypeError(f'Expected {self.publisher.msg_type}, got {type(msg)}')
         queue = self.queue
         for callback in callbacks:
             queue.append((callback, msg))
