@@ -142,6 +142,47 @@ def test_a_subscriber_elsewhere_puts_the_topic_on_dds_for_good(pair, elsewhere):
     assert got == list(range(110)) and route.dds
 
 
+def wait_matched(pub: Publisher, count: int, timeout_s: float = 10.0) -> None:
+    """Until ``pub`` has ``count`` matched subscriptions, without spinning anything."""
+    end = time.monotonic() + timeout_s
+    while pub.get_subscription_count() != count:
+        assert time.monotonic() < end, 'timed out'
+        time.sleep(0.01)
+
+
+def test_a_switch_with_deliveries_still_queued_keeps_each_message_in_order(pair, elsewhere):
+    """What is queued when the topic goes on DDS is called before a take overtakes it."""
+    talker, listener, executor = pair
+    executor.local_budget = 0.0  # one direct call per wakeup: the DDS take comes in between
+    pub = talker.create_publisher(Int64, TOPIC, 100)
+    got: list[int] = []
+    listener.create_subscription(Int64, TOPIC, lambda m: got.append(m.data), 100)
+    route = route_of(executor, pub)
+    wait_matched(pub, 1)
+    for k in range(5):
+        pub.publish(Int64(data=k))
+    elsewhere.node.create_subscription(Int64, TOPIC, lambda m: None, 100)
+    wait_matched(pub, 2)
+    for k in range(5, 10):
+        pub.publish(Int64(data=k))
+    assert route.dds and route.direct == 5 and executor._local.held
+    spin_until(executor, lambda: len(got) == 10)
+    assert got == list(range(10))
+    assert not executor._local.held
+
+
+def test_a_removed_node_gets_no_queued_delivery(pair):
+    talker, listener, executor = pair
+    pub = talker.create_publisher(Int64, TOPIC, 10)
+    got: list[int] = []
+    listener.create_subscription(Int64, TOPIC, lambda m: got.append(m.data), 10)
+    route_of(executor, pub)
+    pub.publish(Int64(data=1))
+    executor.remove_node(listener)
+    executor.spin_once(timeout_sec=0.05)
+    assert got == [] and not executor._local
+
+
 def test_a_topic_nobody_subscribes_to_is_not_written_to_dds(pair, elsewhere):
     talker, _, executor = pair
     pub = talker.create_publisher(Int64, 'ipc_unheard', 10)

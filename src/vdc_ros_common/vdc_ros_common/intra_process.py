@@ -12,11 +12,13 @@ is untouched). While every subscription matched with the publisher is one of the
 queued, and the executor calls each local subscription's callback with the same object.
 Once a subscription elsewhere is matched (a recorder, ``ros2 topic echo``, a node of
 another process or another executor), the route publishes on DDS for good, and the local
-subscriptions get the message through DDS as before. The switch is one way: a message a
-local subscription still holds from DDS can then never be overtaken by a queued one, so
-each subscription sees one topic's messages in the order they were published, exactly
-once. rclcpp instead publishes to both and has the local readers ignore local writers
-(``ignore_local_publications``), a subscription option rclpy does not offer.
+subscriptions get the message through DDS as before. The switch is one way (a message a
+local subscription still holds from DDS can then never be overtaken by a queued one), and
+holds each local subscription until what is queued for it has been called
+(``LocalQueue.hold``), so each subscription sees one topic's messages in the order they
+were published, exactly once. rclcpp instead publishes to both and has the local readers
+ignore local writers (``ignore_local_publications``), a subscription option rclpy does not
+offer.
 
 A route is made only for what the direct call can serve as DDS would:
 
@@ -47,8 +49,61 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSCompatibility, qos_check_compatible
 from rclpy.subscription import Subscription
 
-#: (callback, message) pairs waiting for the executor.
-Queue = deque[tuple[Callable[[Any], Any], Any]]
+#: One direct delivery: the subscription's callback and the message.
+Entry = tuple[Callable[[Any], Any], Any]
+
+
+class LocalQueue:
+    """The direct deliveries waiting for the executor, and the subscriptions held behind them.
+
+    When a route switches to DDS while deliveries of it are still queued (the executor runs
+    at most ``LOCAL_BUDGET`` of them between two waits), its next message comes through
+    DDS, and a take from the subscription would overtake them. The switch therefore
+    *holds* each local subscription until the last queued entry for it has been called;
+    the executor does not take from a held subscription (``held``), which stays ready.
+    """
+
+    def __init__(self) -> None:
+        self.entries: deque[Entry] = deque()
+        #: id(callback) -> its last queued entry at the switch.
+        self.held: dict[int, Entry] = {}
+        # pop() and hold() (a switch from another thread) under one lock: a hold never
+        # names an entry already called.
+        self._lock = threading.Lock()
+
+    def __bool__(self) -> bool:
+        return bool(self.entries)
+
+    def put(self, callback: Callable[[Any], Any], msg: Any) -> None:
+        """Queue ``callback(msg)``."""
+        self.entries.append((callback, msg))
+
+    def pop(self) -> Entry:
+        """The oldest entry; a hold that ends with it is released."""
+        with self._lock:
+            entry = self.entries.popleft()
+            held = self.held
+            if held and held.get(id(entry[0])) is entry:
+                del held[id(entry[0])]
+            return entry
+
+    def drop(self, callback_ids: set[int]) -> None:
+        """Remove the entries (and holds) of the callbacks with these ids."""
+        with self._lock:
+            kept = [e for e in self.entries if id(e[0]) not in callback_ids]
+            self.entries.clear()
+            self.entries.extend(kept)
+            for key in callback_ids:
+                self.held.pop(key, None)
+
+    def hold(self, callbacks: Iterable[Callable[[Any], Any]]) -> None:
+        """Hold each of ``callbacks``' subscriptions behind its last queued entry."""
+        with self._lock:
+            entries = list(self.entries)  # one copy: an append meanwhile does not disturb
+            for callback in callbacks:
+                last = next((e for e in reversed(entries) if e[0] is callback), None)
+                if last is not None:
+                    self.held[id(callback)] = last
 
 
 def servable(publisher: Any, subscription: Subscription) -> bool:
@@ -74,7 +129,7 @@ class Route:
         dds: start on DDS (a route rebuilt after it had switched).
     """
 
-    def __init__(self, publisher: Any, local: list[Subscription], queue: Queue,
+    def __init__(self, publisher: Any, local: list[Subscription], queue: LocalQueue,
                  thread: int, dds: bool = False) -> None:
         self.publisher = publisher
         self.callbacks = [sub.callback for sub in local]
@@ -114,15 +169,16 @@ class Route:
             return
         if elsewhere or isinstance(msg, bytes) or threading.get_ident() != self.thread:
             self.dds = True
+            self.queue.hold(callbacks)  # what is queued is called before DDS is taken
             self._publish(msg)
             return
-        queue = self.queue
+        put = self.queue.put
         for callback in callbacks:
-            queue.append((callback, msg))
+            put(callback, msg)
         self.direct += 1
 
 
-def build_routes(nodes: Iterable[Node], queue: Queue, thread: int,
+def build_routes(nodes: Iterable[Node], queue: LocalQueue, thread: int,
                  on_dds: set[int]) -> list[Route]:
     """The routes of ``nodes``' publishers (not yet installed).
 

@@ -59,7 +59,6 @@ from __future__ import annotations
 
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -76,7 +75,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.waitable import NumberOfEntities
 
-from vdc_ros_common.intra_process import Queue, Route, build_routes
+from vdc_ros_common.intra_process import LocalQueue, Route, build_routes
 
 _NS_PER_S = 1_000_000_000
 #: How often the QoS event handlers are put into the wait set and checked [s].
@@ -197,7 +196,9 @@ class LeanExecutor(Executor):
         super().__init__(context=context)
         self.event_period = event_period
         self.intra_process = intra_process
-        self._local: Queue = deque()
+        self._local = LocalQueue()
+        #: The most time intra-process deliveries run between two polls of the wait set [s].
+        self.local_budget = LOCAL_BUDGET
         self._routes: list[Route] = []
         self._thread = threading.get_ident()
         self.spin_margin_ns = int(round(spin_margin * _NS_PER_S))
@@ -230,8 +231,15 @@ class LeanExecutor(Executor):
         super().wake()
 
     def remove_node(self, node: Node) -> None:
-        """Stop spinning ``node``; its publishers get their own ``publish`` back."""
+        """Stop spinning ``node``; its publishers get their own ``publish`` back.
+
+        Direct deliveries still queued for its subscriptions are dropped: it runs no more
+        callbacks here.
+        """
         self._uninstall_routes()
+        gone = {id(sub.callback) for sub in node.subscriptions}
+        if gone:
+            self._local.drop(gone)
         self._rebuild = True
         super().remove_node(node)
 
@@ -319,9 +327,9 @@ class LeanExecutor(Executor):
         """
         queue = self._local
         context = self._context
-        deadline = time.monotonic() + LOCAL_BUDGET
+        deadline = time.monotonic() + self.local_budget
         while queue:
-            callback, msg = queue.popleft()
+            callback, msg = queue.pop()
             self.local_calls += 1
             self._call(callback, msg)
             if time.monotonic() >= deadline or not context.ok() or self._is_shutdown:
@@ -381,8 +389,9 @@ class LeanExecutor(Executor):
                     self._call(tmr.callback)
         ready = ws.get_ready_entities('subscription')
         if ready:
+            held = self._local.held  # behind their queued direct deliveries: not yet
             for sub in entities.subscriptions:
-                if sub.handle.pointer in ready:
+                if sub.handle.pointer in ready and not (held and id(sub.callback) in held):
                     taken = sub.handle.take_message(sub.msg_type, sub.raw)
                     if taken is None:
                         continue
