@@ -25,11 +25,12 @@ from vdc_bringup import graph
 from vdc_hardware_bridge.calibration import Calibration
 from vdc_hardware_bridge.protocol import Command, decode, encode_sample
 from vdc_interfaces.msg import Encoder, ValveCommand
+from vdc_testing.ports import session_pair
 from vdc_testing.probe_node import Probe, Stream
 
 DURATION = 10.0
 RATE = 500.0  # [Hz] each direction
-PORTS = (47101, 47102)
+PORTS = session_pair(120)
 
 
 def pct(values: list[float]) -> tuple[float, float]:

@@ -23,10 +23,11 @@ from pathlib import Path
 from vdc_bringup import graph
 from vdc_interfaces.msg import BridgeStatus
 from vdc_testing.load import BackgroundLoad
+from vdc_testing.ports import session_pair
 from vdc_testing.probe_node import Probe
 
 DURATION = 20.0
-PORTS = (46301, 46302)
+PORTS = session_pair(122)
 
 
 def measure(tmp: Path, rig: bool) -> dict[str, float]:

@@ -254,8 +254,8 @@ class PlantSimNode(RangedParameters, Node):
             + (', '.join(self.gate.missing(self.graph_view)) or 'the graph looks complete'))
         clock, encoder, pressures = self.tick_msgs
         self.clock_pub.publish(clock)
-        self.encoder_pub.publish(encoder)
         self.pressure_pub.publish(pressures)
+        self.encoder_pub.publish(encoder)
 
     def apply_parameters(self, values: dict[str, Any]) -> None:
         """Run-time change of ``sim.command_timeout`` (the others are read-only)."""
@@ -371,7 +371,12 @@ class PlantSimNode(RangedParameters, Node):
 
     # ------------------------------------------------------------------- common
     def publish_samples(self, stamp_ns: int) -> tuple[Encoder, ChamberPressures]:
-        """Publish (and return) the encoder and pressure messages of the current state."""
+        """Publish (and return) the encoder and pressure messages of the current state.
+
+        The pressures go first: in real time the encoder message triggers the law with the
+        latest pressures (``vdc_controller.controller_node``), which are then this
+        sample's, also for the first sample.
+        """
         sample = self.plant.measure()
         stamp = to_time(stamp_ns)
         encoder = Encoder(counts=sample.encoder_counts, angle=sample.theta)
@@ -380,8 +385,8 @@ class PlantSimNode(RangedParameters, Node):
         pressures = ChamberPressures(supply=sample.p_s, chamber_a=sample.p_a,
                                      chamber_b=sample.p_b)
         pressures.header.stamp = stamp
-        self.encoder_pub.publish(encoder)
         self.pressure_pub.publish(pressures)
+        self.encoder_pub.publish(encoder)
         self.robot_state.publish(stamp, sample.theta, self.plant.omega,
                                  self.plant.shaft_torque)
         return encoder, pressures

@@ -338,6 +338,10 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     for topic in ('/encoder', '/pressures', '/joint_states'):
         assert report[topic]['missing_at_start'] == 0, (topic, report[topic])
     stamps = np.array([bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'encoder')])
+    # The law ran on the first sample too: its pressures come before it (the plant
+    # publishes them first, the controller takes them first).
+    answered = {bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status')}
+    assert int(stamps[0]) in answered
     span = (stamps[-1] - first) * 1e-9
     longest_gap = np.max(np.diff(stamps)) * 1e-9  # the last tick may come this late
     assert 6.0 - 0.02 <= span <= 6.0 + longest_gap, (span, longest_gap, len(stamps))

@@ -32,6 +32,7 @@ from rcl_interfaces.srv import (  # noqa: E402
 from vdc_bags import bagio  # noqa: E402
 from vdc_bringup import graph  # noqa: E402
 from vdc_common.modes import Mode  # noqa: E402
+from vdc_testing.ports import session_port  # noqa: E402
 from vdc_testing.probe_node import Probe  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -183,7 +184,7 @@ def describe_all(probe: Probe, node: str) -> dict:
 def test_every_parameter_of_every_node_is_described_with_unit_and_range(int_bag, tmp_path):
     g = graph.Graph()
     probe = Probe(watch=())
-    port = 47600 + os.getpid() % 300
+    port = session_port(112)
     try:
         realtime = {'mode': Mode.REALTIME}
         g.start('controller', graph.node_command('controller', realtime), tmp_path)

@@ -22,6 +22,7 @@ from vdc_common.modes import Mode  # noqa: E402
 from vdc_description import SHAFT_JOINT, read_urdf  # noqa: E402
 from vdc_ros_common import topics  # noqa: E402
 from vdc_ros_common.robot_state import DESCRIPTION_QOS  # noqa: E402
+from vdc_testing.ports import session_pair  # noqa: E402
 from vdc_testing.probe_node import Probe, Received  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -62,9 +63,8 @@ def test_lockstep_plant_publishes_joint_states_and_its_urdf(tmp_path):
 
 
 def test_lockstep_bridge_publishes_joint_states_without_velocity_and_effort(tmp_path):
-    base = 45000 + (os.getpid() % 500) * 2
     bag = tmp_path / 'bag'
-    g = graph.start_bridge('vdc_bsi', DURATION, tmp_path / 'logs', bag, ports=(base, base + 1))
+    g = graph.start_bridge('vdc_bsi', DURATION, tmp_path / 'logs', bag, ports=session_pair(110))
     try:
         assert g.supervise('emulator', timeout=180.0) == 0, g.tail('emulator')
         time.sleep(1.0)  # the last samples reach the recorder

@@ -27,6 +27,7 @@ from rosbags.highlevel import AnyReader  # noqa: E402
 
 from vdc_bags import bagio  # noqa: E402
 from vdc_bringup import graph  # noqa: E402
+from vdc_testing.ports import session_pair  # noqa: E402
 
 pytestmark = pytest.mark.ros
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -150,7 +151,7 @@ def test_real_time_graph_survives_a_double_ctrl_c(tmp_path):
 
 def test_bridge_and_emulator_graph_survives_a_double_ctrl_c(tmp_path):
     bag = tmp_path / 'bag'
-    g = graph.start_bridge('vdc', 60.0, tmp_path / 'logs', bag, ports=(47051, 47052),
+    g = graph.start_bridge('vdc', 60.0, tmp_path / 'logs', bag, ports=session_pair(114),
                            group=True)
     try:
         wait_for_messages(g, bag, LOCKSTEP_TOPICS)

@@ -15,10 +15,11 @@ register further laws. The node knows no law: it calls the ``ControlLaw`` contra
   A tick already answered that comes again (the plant re-sends a tick left unanswered)
   gets the same command again; the law does not run twice.
 * ``realtime``: each encoder message triggers the law with the latest pressures and
-  reference; the status reports the measured period, its jitter and the latency from
-  receiving the encoder message to publishing the command (wall clock). In lock-step the
-  status reports the simulated period, zero jitter and zero latency, so that two runs
-  record identical bags.
+  reference (the plant and the bridge publish a sample's pressures before its encoder
+  message, and this node takes them first, so they are the same sample's); the status
+  reports the measured period, its jitter and the latency from receiving the encoder
+  message to publishing the command (wall clock). In lock-step the status reports the
+  simulated period, zero jitter and zero latency, so that two runs record identical bags.
 
 Fail-safes (``supervisor.*``, rules in ``vdc_controller.supervisor``): a NaN or infinite
 input is rejected and counted and its period commands 0 V; when the encoder or pressures
@@ -134,9 +135,12 @@ class ControllerNode(RangedParameters, Node):
                                                 topics.DATA_QOS)
         self.diagnostics = diagnostics.Diagnostics(self)
         qos = topics.subscription_qos(self.mode)
-        self.create_subscription(Encoder, topics.ENCODER, self.on_encoder, qos)
+        # The encoder last: an executor takes ready subscriptions in this order, so in real
+        # time a sample's pressures that came with its encoder message are taken first and
+        # the law that the encoder triggers runs with them.
         self.create_subscription(ChamberPressures, topics.PRESSURES, self.on_pressures, qos)
         self.create_subscription(Reference, topics.REFERENCE, self.on_reference, qos)
+        self.create_subscription(Encoder, topics.ENCODER, self.on_encoder, qos)
         self.encoders: dict[int, Encoder] = {}
         self.pressures: dict[int, ChamberPressures] = {}
         self.references: dict[int, Reference] = {}

@@ -33,6 +33,7 @@ from vdc_hardware_bridge.protocol import (  # noqa: E402
     encode_command,
     encode_sample,
 )
+from vdc_testing.ports import session_pair  # noqa: E402
 from vdc_testing.probe_node import Probe, Stream, status_values  # noqa: E402
 from vdc_testing.rig_priority import rig_priority  # noqa: E402
 
@@ -46,9 +47,8 @@ COUNTS_12DEG = CAL.counts(math.radians(12.0))
 
 
 def ports(offset: int) -> tuple[int, int]:
-    """A (bridge, target) port pair of this test session (parallel sessions do not clash)."""
-    base = 40000 + (os.getpid() % 500) * 10 + offset * 2
-    return base, base + 1
+    """A (bridge, target) port pair of this test session (``vdc_testing.ports``: 0..105)."""
+    return session_pair(2 * offset)
 
 
 class FakeTarget:

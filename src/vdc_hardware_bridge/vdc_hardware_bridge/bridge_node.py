@@ -489,8 +489,9 @@ class BridgeNode(RangedParameters, LifecycleNode):
         encoder.header.frame_id = 'shaft'
         pressures = ChamberPressures(supply=p[0], chamber_a=p[1], chamber_b=p[2])
         pressures.header.stamp = stamp
-        self.encoder_pub.publish(encoder)
+        # the pressures first: the encoder triggers the law in real time, with the latest
         self.pressure_pub.publish(pressures)
+        self.encoder_pub.publish(encoder)
         self.robot_state.publish(stamp, angle)
         if clock is not None:
             self.published = (clock, encoder, pressures)
@@ -508,8 +509,8 @@ class BridgeNode(RangedParameters, LifecycleNode):
             + (', '.join(missing) or 'the graph looks complete'))
         clock, encoder, pressures = published
         self.clock_pub.publish(clock)
-        self.encoder_pub.publish(encoder)
         self.pressure_pub.publish(pressures)
+        self.encoder_pub.publish(encoder)
 
     # ---------------------------------------------------------------- callbacks
     def on_command(self, msg: ValveCommand) -> None:
