@@ -29,43 +29,22 @@ pytestmark = pytest.mark.ros
 TOPIC = 'ipc_numbers'
 
 
-def make_context() -> Context:
-    ctx = Context()
-    rclpy.init(context=ctx)
-    return ctx
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    ctx = make_context()
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
 class Elsewhere:
     """A node with a DDS participant of its own (another context), spun by the test."""
 
-    def __init__(self) -> None:
-        self.context = make_context()
-        self.node = Node('ipc_elsewhere', context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+    def __init__(self, context: Context) -> None:
+        self.node = Node('ipc_elsewhere', context=context)
+        self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
-
-    def spin_until(self, done, timeout_s: float = 10.0) -> None:
-        end = time.monotonic() + timeout_s
-        while not done():
-            assert time.monotonic() < end, 'timed out'
-            self.executor.spin_once(timeout_sec=0.01)
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=0.0)
         self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture
-def elsewhere() -> Iterator[Elsewhere]:
-    other = Elsewhere()
+def elsewhere(second_context) -> Iterator[Elsewhere]:
+    other = Elsewhere(second_context)
     yield other
     other.close()
 
@@ -84,19 +63,12 @@ def pair(context):
     talker.destroy_node()
 
 
-def spin_until(executor, done, timeout_s: float = 10.0) -> None:
-    end = time.monotonic() + timeout_s
-    while not done():
-        assert time.monotonic() < end, 'timed out'
-        executor.spin_once(timeout_sec=0.01)
-
-
 def route_of(executor: LeanExecutor, pub: Publisher):
     executor.spin_once(timeout_sec=0.0)  # the routes are made with the wait set
     return next(r for r in executor._routes if r.publisher is pub)
 
 
-def test_messages_between_its_nodes_are_direct_calls_in_order(pair):
+def test_messages_between_its_nodes_are_direct_calls_in_order(pair, spin_until):
     talker, listener, executor = pair
     pub = talker.create_publisher(Int64, TOPIC, 10)
     got: list[Int64] = []
@@ -112,7 +84,8 @@ def test_messages_between_its_nodes_are_direct_calls_in_order(pair):
     assert executor.local_calls == 300
 
 
-def test_a_subscriber_elsewhere_puts_the_topic_on_dds_for_good(pair, elsewhere):
+def test_a_subscriber_elsewhere_puts_the_topic_on_dds_for_good(pair, elsewhere,
+                                                                spin_until):
     talker, listener, executor = pair
     pub = talker.create_publisher(Int64, TOPIC, 100)
     got: list[int] = []
@@ -129,7 +102,7 @@ def test_a_subscriber_elsewhere_puts_the_topic_on_dds_for_good(pair, elsewhere):
     for k in range(50, 100):
         pub.publish(Int64(data=k))
     spin_until(executor, lambda: len(got) == 100)
-    elsewhere.spin_until(lambda: len(outside) == 50)
+    spin_until(elsewhere.executor, lambda: len(outside) == 50)
     assert route.dds and route.direct == 50
     assert outside == list(range(50, 100))
     # It stays on DDS when the other subscriber leaves: each message still once, in order.
@@ -150,7 +123,8 @@ def wait_matched(pub: Publisher, count: int, timeout_s: float = 10.0) -> None:
         time.sleep(0.01)
 
 
-def test_a_switch_with_deliveries_still_queued_keeps_each_message_in_order(pair, elsewhere):
+def test_a_switch_with_deliveries_still_queued_keeps_each_message_in_order(pair, elsewhere,
+                                                                           spin_until):
     """What is queued when the topic goes on DDS is called before a take overtakes it."""
     talker, listener, executor = pair
     executor.local_budget = 0.0  # one direct call per wakeup: the DDS take comes in between
@@ -183,7 +157,8 @@ def test_a_removed_node_gets_no_queued_delivery(pair):
     assert got == [] and not executor._local
 
 
-def test_a_topic_nobody_subscribes_to_is_not_written_to_dds(pair, elsewhere):
+def test_a_topic_nobody_subscribes_to_is_not_written_to_dds(pair, elsewhere,
+                                                             spin_until):
     talker, _, executor = pair
     pub = talker.create_publisher(Int64, 'ipc_unheard', 10)
     route = route_of(executor, pub)
@@ -195,7 +170,7 @@ def test_a_topic_nobody_subscribes_to_is_not_written_to_dds(pair, elsewhere):
                                        lambda m, info: infos.append(info), 10)
     spin_until(executor, lambda: pub.get_subscription_count() == 1)
     pub.publish(Int64(data=5))
-    elsewhere.spin_until(lambda: len(infos) == 1)
+    spin_until(elsewhere.executor, lambda: len(infos) == 1)
     # The writer's first sample: the five before it never went into its history.
     assert [i['publication_sequence_number'] for i in infos] == [1]
     assert route.skipped == 5
@@ -232,7 +207,7 @@ def test_a_message_of_another_type_is_refused_as_rclpy_refuses_it(pair, subscrib
         pub.publish(QoSProfile(depth=1))
 
 
-def test_a_publish_from_another_thread_reaches_the_subscriber_through_dds(pair):
+def test_a_publish_from_another_thread_reaches_the_subscriber_through_dds(pair, spin_until):
     talker, listener, executor = pair
     pub = talker.create_publisher(Int64, TOPIC, 10)
     got: list[int] = []

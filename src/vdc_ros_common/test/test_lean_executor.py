@@ -5,7 +5,6 @@ real client, and the context's shutdown ends the spin as Ctrl-C does.
 """
 
 import os
-from collections.abc import Iterator
 
 import pytest
 
@@ -14,7 +13,6 @@ if not os.environ.get('CI'):
 
 import rclpy  # noqa: E402
 from rcl_interfaces.srv import GetParameters  # noqa: E402
-from rclpy.context import Context  # noqa: E402
 from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from std_msgs.msg import Int64  # noqa: E402
@@ -22,14 +20,6 @@ from std_msgs.msg import Int64  # noqa: E402
 from vdc_ros_common.lean_executor import LeanExecutor  # noqa: E402
 
 pytestmark = pytest.mark.ros
-
-
-@pytest.fixture
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 @pytest.fixture
@@ -50,17 +40,7 @@ def spun(context):
         node.destroy_node()
 
 
-def spin_until(executor: LeanExecutor, done, timeout_s: float = 10.0) -> None:
-    """spin_once until ``done()`` or the timeout (a failed assertion, not a hang)."""
-    import time
-
-    end = time.monotonic() + timeout_s
-    while not done():
-        assert time.monotonic() < end, 'timed out'
-        executor.spin_once(timeout_sec=0.05)
-
-
-def test_timers_subscriptions_in_order_and_every_message(context, spun):
+def test_timers_subscriptions_in_order_and_every_message(context, spun, spin_until):
     node, executor = spun('lean_pub_sub')
     got: list[int] = []
     pub = node.create_publisher(Int64, 'lean_numbers', 100)
@@ -80,7 +60,7 @@ def test_timers_subscriptions_in_order_and_every_message(context, spun):
     assert executor.callbacks >= 200 + 40
 
 
-def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context, spun):
+def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context, spun, spin_until):
     """A timer created in a callback runs; one destroyed in its own callback runs no more."""
     node, executor = spun('lean_entities')
     calls = {'once': 0, 'later': 0}
@@ -99,7 +79,7 @@ def test_an_entity_made_or_destroyed_in_a_callback_takes_effect(context, spun):
     assert calls['once'] == 1
 
 
-def test_parameter_services_answer_a_real_client(context):
+def test_parameter_services_answer_a_real_client(context, spin_until):
     """What ``ros2 param get`` does: a GetParameters request, answered while it spins."""
     server = Node('lean_server', context=context)
     server.declare_parameter('gain', 4.5)
@@ -179,7 +159,7 @@ def test_a_wait_between_event_polls_ends_at_the_next_poll(context):
     assert 0.2 < took < 2.0
 
 
-def test_a_coroutine_callback_runs_as_a_task(context, spun):
+def test_a_coroutine_callback_runs_as_a_task(context, spun, spin_until):
     node, executor = spun('lean_coroutine')
     done: list[bool] = []
 
@@ -232,7 +212,7 @@ def test_shutdown_from_another_thread_ends_the_spin(context, spun):
     assert not thread.is_alive()
 
 
-def test_with_a_spin_margin_each_timer_is_reached_by_polling(context):
+def test_with_a_spin_margin_each_timer_is_reached_by_polling(context, spin_until):
     """spin_margin: the wait ends early and zero-timeout polls meet the timer, every period.
 
     Each period: one wakeup ends the wait ``spin_margin`` early (nothing ready), then polls
@@ -260,7 +240,7 @@ def test_with_a_spin_margin_each_timer_is_reached_by_polling(context):
     assert wakeups >= 2 * calls - 3, counts
 
 
-def test_a_message_arriving_during_the_spin_is_taken_before_the_timer(context):
+def test_a_message_arriving_during_the_spin_is_taken_before_the_timer(context, spin_until):
     """The poll before a timer takes messages as a sleeping wait would, in time order.
 
     Timer every 50 ms, spin margin 40 ms (the executor's own bound is the parameter's

@@ -350,10 +350,7 @@ class LeanExecutor(Executor):
         entities = self._snapshot()
         if self._local:
             self._deliver_local()
-            if self._is_shutdown:
-                raise ShutdownException()
-            if not self._context.ok():
-                raise ExternalShutdownException()
+            self._raise_if_stopped()
         now = time.monotonic()
         poll = now >= self._events_due
         if poll:
@@ -370,10 +367,7 @@ class LeanExecutor(Executor):
         elif self.spin_margin_ns:
             timeout_ns = self._spin_to_timer(entities.timers, timeout_ns)
         ws.wait(timeout_ns)
-        if self._is_shutdown:
-            raise ShutdownException()
-        if not self._context.ok():
-            raise ExternalShutdownException()
+        self._raise_if_stopped()
         self.wakeups += 1
         for waitable in waitables:
             if waitable.is_ready(ws):
@@ -419,6 +413,18 @@ class LeanExecutor(Executor):
                     response = srv.callback(request, srv.srv_type.Response())
                     srv.send_response(response, header)
                     self.callbacks += 1
+
+    def _raise_if_stopped(self) -> None:
+        """End the spin if ``shutdown()`` was called or the context shut down.
+
+        Raises:
+            ShutdownException: ``shutdown()`` was called.
+            ExternalShutdownException: the context was shut down.
+        """
+        if self._is_shutdown:
+            raise ShutdownException()
+        if not self._context.ok():
+            raise ExternalShutdownException()
 
     def _spin_to_timer(self, timers: list[Any], timeout_ns: int) -> int:
         """The wait's timeout with ``spin_margin``: end it early, or poll up to the timer.

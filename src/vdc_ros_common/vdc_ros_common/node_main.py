@@ -219,9 +219,10 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
         pass
     finally:
         signals.ignore()
-        report = getattr(executor, 'intra_process_report', None)
-        if len(nodes) > 1 and callable(report) and report() is not None:
-            nodes[0].get_logger().info(report())
+        routes = getattr(executor, 'intra_process_report', None)
+        report = routes() if len(nodes) > 1 and callable(routes) else None
+        if report is not None:
+            nodes[0].get_logger().info(report)
         if executor is not None:
             # A spin that ended inside a callback (a publish after the context was shut
             # down) leaves the executor's wait generator suspended with the node's handles
