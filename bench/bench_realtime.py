@@ -31,6 +31,9 @@ period is what the machine itself delivers; a loop cannot beat it.
 
 Rows 4 to 8 use the LeanExecutor.
 
+``--rig`` runs only the acceptance's rows: the two floors and the rig configuration (row
+8), idle and under the load, for ``--duration`` s (60 s: issue 12's real-time criterion).
+
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
 how many of the plant's ticks the bag holds on /encoder, and how many of those the law ran
@@ -39,6 +42,7 @@ on (a /controller_status with the sample's stamp). The goal
 0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 4-6.
 """
 
+import argparse
 import json
 import os
 import re
@@ -105,6 +109,8 @@ ROWS = [('idle', FLOOR), ('idle', FLOOR_RIG), ('idle', SINGLE), ('idle', LEAN),
         ('load', FLOOR), ('load', FLOOR_RIG), ('load', SINGLE), ('load', EVENTS),
         ('load', LEAN), ('load', LOOP_FIFO), ('load', LOOP_FREEZE), ('load', ROLE_BASE),
         ('load', ROLE_QOS), ('load', ROLE_SPIN), ('load', HEARTBEAT), ('load', ALL_FIFO)]
+#: ``--rig``: the acceptance's rows only.
+RIG_ROWS = [(where, lever) for where in ('idle', 'load') for lever in (FLOOR, FLOOR_RIG, ALL_FIFO)]
 
 
 def default_heartbeat_profile(out: Path) -> Path:
@@ -137,12 +143,12 @@ def deadman_events(bag: Path) -> int:
     return events
 
 
-def measure_floor(lever: Lever) -> dict[str, float]:
-    """``vdc_testing.sleeper`` for DURATION s at SCHED_FIFO 99, in its own process."""
+def measure_floor(lever: Lever, duration: float = DURATION) -> dict[str, float]:
+    """``vdc_testing.sleeper`` for ``duration`` s at SCHED_FIFO 99, in its own process."""
     out = subprocess.run([sys.executable, '-m', 'vdc_testing.sleeper', '--seconds',
-                          str(DURATION), '--priority', '99', '--spin', str(lever.floor_spin),
+                          str(duration), '--priority', '99', '--spin', str(lever.floor_spin),
                           '--cpu-latency', str(lever.floor_latency)], capture_output=True,
-                         text=True, timeout=DURATION + 60, check=True).stdout
+                         text=True, timeout=duration + 60, check=True).stdout
     r = json.loads(out)
     nan = float('nan')
     return {'period_p50': r['period_p50'], 'period_p99': r['period_p99'],
@@ -150,9 +156,10 @@ def measure_floor(lever: Lever) -> dict[str, float]:
             'ticks': nan, 'encoder': nan, 'status': nan}
 
 
-def measure(tmp: Path, lever: Lever) -> dict[str, float]:
+def measure(tmp: Path, lever: Lever, duration: float = DURATION) -> dict[str, float]:
+    """One row: ``lever``'s graph (or floor) for ``duration`` s; its figures."""
     if lever.floor:
-        return measure_floor(lever)
+        return measure_floor(lever, duration)
     bag = tmp / 'rec'
     profile = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
     if lever.default_heartbeat:
@@ -160,7 +167,7 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
         os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(
             default_heartbeat_profile(tmp / 'fastdds_default_heartbeat.xml'))
     try:
-        g = graph.start_realtime('vdc_bsi', DURATION, tmp / 'logs', bag,
+        g = graph.start_realtime('vdc_bsi', duration, tmp / 'logs', bag,
                                  node_params=lever.node_params, loop_params=lever.loop_params,
                                  realtime=lever.realtime, plant_params=lever.plant_params)
     finally:
@@ -169,7 +176,7 @@ def measure(tmp: Path, lever: Lever) -> dict[str, float]:
         else:
             os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = profile
     try:  # a plant that fails must not leave the other nodes running into the next row
-        g.wait('plant', timeout=DURATION + 60)
+        g.wait('plant', timeout=duration + 60)
         done = re.findall(r'run complete: (\d+) ticks', g.logs['plant'].read_text())
     finally:
         g.stop()
@@ -207,16 +214,23 @@ def meets(r: dict[str, float]) -> bool:
             and r['encoder'] == r['ticks'] and r['status'] == r['ticks'])
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--duration', type=float, default=DURATION,
+                        help='seconds per row (default %(default)g)')
+    parser.add_argument('--rig', action='store_true',
+                        help='only the floors and the rig configuration, idle and loaded')
+    args = parser.parse_args(argv)
+    rows = RIG_ROWS if args.rig else ROWS
     results = []
     with tempfile.TemporaryDirectory() as tmp:
-        load = BackgroundLoad(duration=len(ROWS) * (DURATION + 40.0))
-        for i, (where, lever) in enumerate(ROWS):
+        load = BackgroundLoad(duration=len(rows) * (args.duration + 40.0))
+        for i, (where, lever) in enumerate(rows):
             if where == 'load' and not load.processes:
                 load.start()
-            results.append((where, lever, measure(Path(tmp) / str(i), lever)))
+            results.append((where, lever, measure(Path(tmp) / str(i), lever, args.duration)))
         load.stop()
-    print(f'real-time graph, vdc_bsi, 1 kHz plant timer, {DURATION:g} s, recorder on; '
+    print(f'real-time graph, vdc_bsi, 1 kHz plant timer, {args.duration:g} s, recorder on; '
           f'load = {load.describe()}')
     print('  where  lever                                         period p50/p99/max [ms]'
           '  lat p99  dead-man  ticks  in bag: encoder answered  goal')

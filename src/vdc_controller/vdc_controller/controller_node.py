@@ -16,7 +16,11 @@ register further laws. The node knows no law: it calls the ``ControlLaw`` contra
   gets the same command again; the law does not run twice.
 * ``realtime``: each encoder message triggers the law with the latest pressures and
   reference (the plant and the bridge publish a sample's pressures before its encoder
-  message, and this node takes them first, so they are the same sample's); the status
+  message, and this node takes them first, so they are the same sample's). DDS orders
+  nothing across two topics, though: an encoder message that comes before any pressures
+  or reference at all (the reader of the first pressures matched its writer late, and
+  the sample came again on the writer's heartbeat) waits, and the law runs on it when its
+  own sample's pressures come, so the first sample is answered too. The status
   reports the measured period, its jitter and the latency from receiving the encoder
   message to publishing the command (wall clock). In lock-step the status reports the
   simulated period, zero jitter and zero latency, so that two runs record identical bags.
@@ -146,6 +150,9 @@ class ControllerNode(RangedParameters, Node):
         self.references: dict[int, Reference] = {}
         self.latest_pressures: ChamberPressures | None = None
         self.latest_reference: Reference | None = None
+        #: Real-time: an encoder message that came before any pressures or reference, with
+        #: its receive time [s, monotonic] (``answer_waiting``).
+        self.waiting: tuple[Encoder, float] | None = None
         self.tick = 0
         self.last_answer: ValveCommand | None = None  # lock-step: the last tick's command
         self.held_periods = 0
@@ -226,11 +233,36 @@ class ControllerNode(RangedParameters, Node):
             self.hold(msg.header.stamp, Fault.NONFINITE_INPUT)
             return
         if self.latest_pressures is None or self.latest_reference is None:
+            self.waiting = (msg, received)  # the newest only
             return
+        self.answer(msg, received)
+
+    def answer(self, msg: Encoder, received: float) -> None:
+        """Real-time: the law on ``msg`` with the latest inputs, or 0 V while one is stale."""
         if self.supervisor.stale:
             self.hold(msg.header.stamp, self.supervisor.stale)
             return
         self.step(msg, self.latest_pressures, self.latest_reference, received)
+
+    def answer_waiting(self) -> None:
+        """Real-time: answer the encoder message that came before the first inputs.
+
+        It is answered once the pressures of its own sample (the same stamp) and a
+        reference are in; if its pressures never come (a newer sample's come first), it
+        stays unanswered, as a sample whose pressures are lost. Runs at most once per
+        waiting message.
+        """
+        if self.waiting is None or self.latest_reference is None or (
+                self.latest_pressures is None):
+            return
+        msg, received = self.waiting
+        self.waiting = None
+        if self.latest_pressures.header.stamp != msg.header.stamp:
+            return
+        self.get_logger().info(
+            f'the first sample waited {(time.monotonic() - received) * 1e3:.1f} ms for its '
+            'pressures or the reference (the law ran on it then)')
+        self.answer(msg, received)
 
     def on_pressures(self, msg: ChamberPressures) -> None:
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
@@ -243,6 +275,7 @@ class ControllerNode(RangedParameters, Node):
             self.try_lockstep(time.monotonic())
         elif valid:
             self.latest_pressures = msg
+            self.answer_waiting()
 
     def on_reference(self, msg: Reference) -> None:
         """Buffer (lock-step) or keep the latest valid one (real-time)."""
@@ -255,6 +288,7 @@ class ControllerNode(RangedParameters, Node):
             self.try_lockstep(time.monotonic())
         elif valid:
             self.latest_reference = msg
+            self.answer_waiting()
 
     def on_watchdog(self) -> None:
         """Every check period: 0 V while the encoder or the pressures are stale."""

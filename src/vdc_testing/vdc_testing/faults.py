@@ -50,8 +50,10 @@ from vdc_bags import bagio, recover
 from vdc_bags.recorder_node import DEFAULTS as RECORDER_DEFAULTS
 from vdc_bringup import graph
 from vdc_common.modes import Mode
+from vdc_common.units import NS_PER_S
 from vdc_experiments import config
 from vdc_ros_common.timeutil import period_ns as to_period_ns
+from vdc_ros_common.timeutil import to_ns
 from vdc_testing.probe_node import Probe, Stream, status_values
 from vdc_testing.rig_priority import rig_priority
 
@@ -206,7 +208,8 @@ class RigStream:
         self.supply = SENSOR['p_s']
         self.bad: dict[str, int] = {}  # topic -> remaining NaN/inf messages
         self.bad_value = math.nan
-        self.last_sent: dict[str, float] = {}
+        self.last_sent: dict[str, float] = {}  # topic -> monotonic time of the last one [s]
+        self.last_stamp: dict[str, float] = {}  # topic -> its header stamp [s, system clock]
         self.stream = Stream(self.send, RIG_PERIOD)
 
     def inject(self, topic: str, count: int, value: float = math.nan) -> float:
@@ -230,15 +233,57 @@ class RigStream:
         bad = self.bad_value
         if self.encoder_on:
             angle = bad if self._take_bad('encoder') else self.angle
-            p.publish('encoder', counts=0, angle=angle)
-            self.last_sent['encoder'] = time.monotonic()
+            self._sent('encoder', p.publish('encoder', counts=0, angle=angle))
         if self.pressures_on:
             a = bad if self._take_bad('pressures') else SENSOR['p_a']
-            p.publish('pressures', supply=self.supply, chamber_a=a, chamber_b=SENSOR['p_b'])
-            self.last_sent['pressures'] = time.monotonic()
+            self._sent('pressures', p.publish('pressures', supply=self.supply, chamber_a=a,
+                                              chamber_b=SENSOR['p_b']))
         ref = bad if self._take_bad('reference') else SENSOR['angle'] + 0.01745
-        p.publish('reference', angle=ref, velocity=0.0, acceleration=0.0)
-        self.last_sent['reference'] = time.monotonic()
+        self._sent('reference', p.publish('reference', angle=ref, velocity=0.0,
+                                          acceleration=0.0))
+
+    def _sent(self, topic: str, msg: Any) -> None:
+        self.last_sent[topic] = time.monotonic()
+        self.last_stamp[topic] = to_ns(msg.header.stamp) / NS_PER_S
+
+
+@dataclass(frozen=True)
+class StaleReaction:
+    """How a controller answered a sensor stream that stopped.
+
+    Attributes:
+        hit: (probe receive time [s, monotonic], status): the first status with the fault
+            bit and the law held, or None.
+        at_probe: last message sent -> that status in the probe's callback [s].
+        at_controller: last message stamped -> that status published by the controller
+            [s] (the middleware's source time): the controller's own reaction, without the
+            probe's receive delay. Falls back to ``at_probe`` where the RMW gives no times.
+        probe_lag: the status's DDS reception -> the probe's callback [s], or None.
+    """
+
+    hit: tuple[float, Any] | None
+    at_probe: float | None
+    at_controller: float | None
+    probe_lag: float | None
+
+    def text(self, stale: float) -> str:
+        """The row's detail."""
+        return (f'last {ms(self.at_controller)} before the controller published the 0 V '
+                f'status (timeout {ms(stale)}); the probe got it after {ms(self.at_probe)}, '
+                f'its callback {ms(self.probe_lag)} after the DDS reception')
+
+
+def stale_reaction(rig: RigStream, topic: str, bit: int) -> StaleReaction:
+    """Wait for the controller's answer to ``topic`` having stopped (fault ``bit``)."""
+    status = rig.probe.rx['controller_status']
+    t_last, stamp = rig.last_sent[topic], rig.last_stamp[topic]
+    hit = status.first(t_last, lambda m: bool(m.faults & bit) and m.law_held)
+    if hit is None:
+        return StaleReaction(None, None, None, None)
+    at_probe = hit[0] - t_last
+    published = status.published(hit[1])
+    at_controller = at_probe if published is None else published - stamp
+    return StaleReaction(hit, at_probe, at_controller, status.lag(hit[1]))
 
 
 
@@ -281,20 +326,23 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
 
         # 1, 2: the encoder stops; resume.
         u_before = probe.rx['valve_command'].last()[1].voltage
+        stale, check = LIMITS.stale_timeout, LIMITS.check_period
+
+        def in_time(answer: StaleReaction) -> bool:
+            return answer.at_controller is not None and (
+                stale <= answer.at_controller <= stale + check + SLACK)
+
         rig.encoder_on = False
-        t_last = rig.last_sent['encoder']
-        hit = status.first(t_last, lambda m: bool(m.faults & 1) and m.law_held)
-        reaction = None if hit is None else hit[0] - t_last
+        answer = stale_reaction(rig, 'encoder', 1)
+        hit = answer.hit
         zero = hit is not None and all(
             m.voltage == 0.0 for t, m in probe.rx['valve_command'].since(hit[0]))
         time.sleep(0.3)
-        stale, check = LIMITS.stale_timeout, LIMITS.check_period
         rows.append(FaultResult(
             'encoder stream stops', 'controller',
-            'STALE_ENCODER, 0 V held, /diagnostics ERROR', reaction,
-            'no data lost; the law is held until fresh data',
-            reaction is not None and zero and stale <= reaction <= stale + check + SLACK,
-            f'last encoder -> 0 V status {ms(reaction)} (timeout {ms(stale)})'))
+            'STALE_ENCODER, 0 V held, /diagnostics ERROR', answer.at_controller,
+            'no data lost; the law is held until fresh data', zero and in_time(answer),
+            f'encoder {answer.text(stale)}'))
         t_on = time.monotonic()
         rig.encoder_on = True
         hit = status.first(t_on, lambda m: not m.law_held)
@@ -313,16 +361,13 @@ def controller_faults(tmp: Path) -> list[FaultResult]:
 
         # 3: the pressures stop.
         rig.pressures_on = False
-        t_last = rig.last_sent['pressures']
-        hit = status.first(t_last, lambda m: bool(m.faults & 2) and m.law_held)
-        reaction = None if hit is None else hit[0] - t_last
+        answer = stale_reaction(rig, 'pressures', 2)
         time.sleep(0.2)
         rig.pressures_on = True
         rows.append(FaultResult(
-            'pressure stream stops', 'controller', 'STALE_PRESSURES, 0 V held', reaction,
-            'no data lost; the law is held until fresh data',
-            reaction is not None and stale <= reaction <= stale + check + SLACK,
-            f'last pressures -> 0 V status {ms(reaction)}'))
+            'pressure stream stops', 'controller', 'STALE_PRESSURES, 0 V held',
+            answer.at_controller, 'no data lost; the law is held until fresh data',
+            in_time(answer), f'pressures {answer.text(stale)}'))
         time.sleep(0.5)
 
         # 4: a NaN burst on the encoder in real time (the queue keeps the newest only).

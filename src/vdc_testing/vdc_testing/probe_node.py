@@ -41,17 +41,54 @@ class ProbeError(RuntimeError):
 
 
 class Received:
-    """Messages of one topic with their monotonic receive times [s]."""
+    """Messages of one topic with their monotonic receive times [s].
+
+    Each message's receive time is taken in the probe's Python callback, which can be late
+    (it waited for the GIL, a garbage collection, the CPU). For messages taken with
+    rclpy's message info, the middleware's own times are kept too: when the sender's
+    writer published the sample and when the probe's reader received it, both on the system
+    clock and stamped outside Python (``published``, ``lag``).
+    """
 
     def __init__(self) -> None:
         self.items: list[tuple[float, Any]] = []
+        #: id(msg) -> (source, DDS reception, callback) times on the system clock [ns]
+        self.dds: dict[int, tuple[int, int, int]] = {}
         self.cond = threading.Condition()
 
     def add(self, msg: Any) -> None:
         """Store one message with its receive time and wake the waiters."""
+        self._store(msg, None)
+
+    def add_with_info(self, msg: Any, info: dict[str, int]) -> None:
+        """``add``, and keep the middleware's times of the message.
+
+        Args:
+            msg: the message.
+            info: rclpy's message info: ``source_timestamp`` and ``received_timestamp``
+                [ns, system clock] (0 where the RMW does not set them).
+        """
+        self._store(msg, (info.get('source_timestamp', 0), info.get('received_timestamp', 0),
+                          time.time_ns()))
+
+    def _store(self, msg: Any, dds: tuple[int, int, int] | None) -> None:
         with self.cond:
+            if dds is not None and dds[0] > 0 and dds[1] > 0:
+                self.dds[id(msg)] = dds
             self.items.append((time.monotonic(), msg))
             self.cond.notify_all()
+
+    def published(self, msg: Any) -> float | None:
+        """When the sender published ``msg`` [s, system clock], or None if unknown."""
+        with self.cond:
+            dds = self.dds.get(id(msg))
+        return None if dds is None else dds[0] / NS_PER_S
+
+    def lag(self, msg: Any) -> float | None:
+        """Seconds from the DDS reception of ``msg`` to its callback, or None if unknown."""
+        with self.cond:
+            dds = self.dds.get(id(msg))
+        return None if dds is None else (dds[2] - dds[1]) / NS_PER_S
 
     def since(self, t0: float) -> list[tuple[float, Any]]:
         """Messages received at or after ``t0``."""
@@ -107,7 +144,7 @@ class Probe:
         for name in watch:
             cls, topic = WATCHABLE[name]
             self.rx[name] = Received()
-            self.node.create_subscription(cls, topic, self.rx[name].add,
+            self.node.create_subscription(cls, topic, self.rx[name].add_with_info,
                                           topics.LATEST_QOS if name in latest else qos)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -126,9 +163,11 @@ class Probe:
         msg.header.stamp = stamp if stamp is not None else self.node.get_clock().now().to_msg()
         return msg
 
-    def publish(self, topic: str, stamp: Time | None = None, **fields: Any) -> None:
-        """Publish one message of ``topic`` (see ``make``)."""
-        self.pub[topic].publish(self.make(topic, stamp, **fields))
+    def publish(self, topic: str, stamp: Time | None = None, **fields: Any) -> Any:
+        """Publish one message of ``topic`` (see ``make``); the message."""
+        msg = self.make(topic, stamp, **fields)
+        self.pub[topic].publish(msg)
+        return msg
 
     def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 30.0) -> None:
         """Wait until ``topic`` has ``count`` subscribers other than the probe."""
