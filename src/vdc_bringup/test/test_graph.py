@@ -338,10 +338,17 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     for topic in ('/encoder', '/pressures', '/joint_states'):
         assert report[topic]['missing_at_start'] == 0, (topic, report[topic])
     stamps = np.array([bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'encoder')])
-    # The law ran on the first sample too: its pressures come before it (the plant
-    # publishes them first, the controller takes them first).
+    # The law runs from the first sample the controller receives on: a sample's pressures
+    # come before its encoder message (the plant publishes them first, the controller takes
+    # them first), and an encoder message that comes before any pressures waits for its
+    # own (test_controller_node.py). Which sample that is, the gate does not decide: it
+    # sees the plant's writers matched with the controller's readers, while the readers can
+    # match the writers later (Fast DDS's endpoint discovery, repaired on its builtin
+    # writers' heartbeat): in two clean CI runs the law ran from the first sample, in one
+    # from the second, in one from 680 ms in, with no sample at the controller before.
     answered = {bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status')}
-    assert int(stamps[0]) in answered
+    assert min(answered & {int(s) for s in stamps}) == min(
+        bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status'))
     span = (stamps[-1] - first) * 1e-9
     longest_gap = np.max(np.diff(stamps)) * 1e-9  # the last tick may come this late
     assert 6.0 - 0.02 <= span <= 6.0 + longest_gap, (span, longest_gap, len(stamps))
