@@ -346,9 +346,8 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     # match the writers later (Fast DDS's endpoint discovery, repaired on its builtin
     # writers' heartbeat): in two clean CI runs the law ran from the first sample, in one
     # from the second, in one from 680 ms in, with no sample at the controller before.
-    answered = {bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status')}
-    assert min(answered & {int(s) for s in stamps}) == min(
-        bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status'))
+    statuses = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status')]
+    assert min(set(statuses) & {int(s) for s in stamps}) == min(statuses)
     span = (stamps[-1] - first) * 1e-9
     longest_gap = np.max(np.diff(stamps)) * 1e-9  # the last tick may come this late
     assert 6.0 - 0.02 <= span <= 6.0 + longest_gap, (span, longest_gap, len(stamps))

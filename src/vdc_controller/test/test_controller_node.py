@@ -36,9 +36,8 @@ def test_an_encoder_before_any_pressures_is_answered_when_its_own_pressures_come
             probe.wait_for_subscribers(topic)
         probe.publish('reference', angle=ANGLE + 0.01, velocity=0.0, acceleration=0.0)
         time.sleep(GAP)
-        first = probe.make('encoder', counts=0, angle=ANGLE)
         t0 = time.monotonic()
-        probe.pub['encoder'].publish(first)
+        first = probe.publish('encoder', counts=0, angle=ANGLE)
         time.sleep(GAP)
         assert not [m for _, m in probe.rx['valve_command'].since(t0)
                     if m.header.stamp == first.header.stamp]  # it waits for its pressures
@@ -54,12 +53,10 @@ def test_an_encoder_before_any_pressures_is_answered_when_its_own_pressures_come
         assert status.latency >= GAP * 0.9
         assert 'the first sample waited' in g.logs['controller'].read_text()
         # A later sample whose pressures come first (the plant's order) is answered at once.
-        later = probe.make('encoder', counts=0, angle=ANGLE)
-        probe.publish('pressures', later.header.stamp, supply=SUPPLY, chamber_a=P_A,
-                      chamber_b=P_B)
+        later = probe.publish('pressures', supply=SUPPLY, chamber_a=P_A, chamber_b=P_B)
         time.sleep(0.05)
         t1 = time.monotonic()
-        probe.pub['encoder'].publish(later)
+        probe.publish('encoder', later.header.stamp, counts=0, angle=ANGLE)
         assert probe.rx['valve_command'].first(
             t1, lambda m: m.header.stamp == later.header.stamp, 3.0) is not None
     finally:
