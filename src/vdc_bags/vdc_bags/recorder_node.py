@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -114,6 +115,18 @@ def namespace_pattern(namespace: str) -> str:
     return rf'^({re.escape(namespace.rstrip("/"))}/|/diagnostics$)'
 
 
+def say(text: str) -> None:
+    """A line for the log at the end, on stderr (where ros2 launch shows a node's output).
+
+    The launcher may be gone by then (a SIGKILLed ``ros2 launch`` closes the pipe): the
+    bag is finalised already, so the line is dropped rather than the process failing.
+    """
+    try:
+        print(text, file=sys.stderr, flush=True)
+    except BrokenPipeError:
+        pass
+
+
 def _unused(msg: Any) -> None:
     """The readers' callback: never called, no executor spins them."""
 
@@ -182,18 +195,31 @@ class RecorderNode(RangedParameters, Node):
         parent = next((p for p in self.path.parents if p.exists()), None)
         if parent is not None and not parent.is_dir():
             raise OSError(f'cannot create bag {output!r}: {str(parent)!r} is not a directory')
+        self.connections: dict[str, Any] = {}
+        self.stats: dict[str, TopicStats] = {}
+        self.skipped: set[str] = set()
+        self.takers: list[tuple[Any, Any]] = []
+        self.readers: Node | None = None
+        self.closed = False
+        self.failed: str | None = None
+        self.exit_code = 0
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
             self.writer.open()
         except OSError as exc:
             raise OSError(f'cannot create bag {output!r}: {exc.strerror or exc}') from None
-        self.connections: dict[str, Any] = {}
-        self.stats: dict[str, TopicStats] = {}
-        self.skipped: set[str] = set()
-        self.closed = False
-        self.failed: str | None = None
-        self.exit_code = 0
+        try:
+            self.start(period, flush)
+        except BaseException:
+            # Stopped (a signal shuts the context down under us) or failed while starting:
+            # the bag is open, so finalise it; it is valid with whatever it holds.
+            self.close()
+            raise
+        self.get_logger().info(f'recording to {self.path}')
+
+    def start(self, period: float, flush: float) -> None:
+        """Subscriptions, timers and the first discovery, once the bag is open."""
         self.diagnostics = diagnostics.Diagnostics(self)
         self.run_start: int | None = None  # [ns] the run's first stamp (run_start topic)
         self.create_subscription(Time, RUN_START, self.on_run_start, RUN_START_QOS)
@@ -203,15 +229,18 @@ class RecorderNode(RangedParameters, Node):
         # and every POLL_PERIOD one timer callback takes all that is ready on each of them
         # (the DDS readers hold HISTORY_DEPTH meanwhile), instead of one executor callback,
         # about 0.2 ms of Python, per message.
+        # Without the process's global arguments: a ``-r __node:=`` remap (launch_ros's
+        # ``name=``) would give it this node's name too, and two nodes of one name break
+        # /rosout and ``ros2 node list``. Its topics are the discovered, absolute names.
         self.readers = rclpy.create_node(f'{self.get_name()}_readers',
-                                         namespace=self.get_namespace(), context=self.context)
-        self.takers: list[tuple[Any, Any]] = []
+                                         namespace=self.get_namespace(), context=self.context,
+                                         use_global_arguments=False,
+                                         start_parameter_services=False)
         self.create_timer(POLL_PERIOD, self.poll, clock=steady)
         self.create_timer(period, self.discover, clock=steady)
         self.create_timer(flush, self.flush, clock=steady)
         self.create_timer(1.0, self.on_summary, clock=steady)
         self.discover()
-        self.get_logger().info(f'recording to {self.path}')
 
     def discover(self) -> None:
         """Subscribe to topics that appeared since the last poll."""
@@ -367,8 +396,8 @@ class RecorderNode(RangedParameters, Node):
             self.writer.close()
         except OSError as exc:
             self.failed = self.failed or f'{exc.strerror or exc} (errno {exc.errno})'
-            print(f'[recorder] could not finalise {self.path}: {exc}; run python -m '
-                  f'vdc_bags.recover {self.path}', flush=True)
+            say(f'[recorder] could not finalise {self.path}: {exc}; run python -m '
+                f'vdc_bags.recover {self.path}')
         total = sum(s.written for s in self.stats.values())
         try:
             (self.path / REPORT).write_text(yaml.safe_dump(
@@ -376,10 +405,10 @@ class RecorderNode(RangedParameters, Node):
         except OSError:
             pass  # the table below still reaches the log
         self.takers.clear()
-        self.readers.destroy_node()
+        if self.readers is not None:
+            self.readers.destroy_node()
         state = 'FAILED: ' + self.failed if self.failed else 'closed'
-        print(f'[recorder] {state} {self.path}: {total} messages\n'
-              f'{format_report(self.stats)}', flush=True)
+        say(f'[recorder] {state} {self.path}: {total} messages\n{format_report(self.stats)}')
 
 
 def main(args: list[str] | None = None) -> int:

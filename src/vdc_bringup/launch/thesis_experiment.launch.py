@@ -43,13 +43,18 @@ processes with the same parameters, and the same exit and namespace rules, where
 
 import os
 
-from ament_index_python.packages import get_package_share_directory
+from ament_index_python.packages import (
+    PackageNotFoundError,
+    get_package_prefix,
+    get_package_share_directory,
+)
 from launch import LaunchContext, LaunchDescription
 from launch.actions import (
     DeclareLaunchArgument,
     EmitEvent,
     ExecuteProcess,
     GroupAction,
+    LogInfo,
     OpaqueFunction,
     RegisterEventHandler,
     SetEnvironmentVariable,
@@ -64,8 +69,11 @@ from launch_ros.actions import Node, PushRosNamespace, SetRemap
 from launch_ros.substitutions import FindPackagePrefix
 
 from vdc_bringup.graph import (
+    LAUNCH_BOOLS,
+    check_launch_arguments,
     clock_topic,
     exit_decision,
+    launch_bool,
     launch_composed,
     launch_realtime_file,
     launch_required_subscribers,
@@ -88,6 +96,46 @@ class RealtimeFile(Substitution):
         """config/realtime.yaml for realtime:=true, else common.yaml again (no change)."""
         text = LaunchConfiguration('realtime').perform(context)
         return launch_realtime_file(text, self.config)
+
+
+#: Every argument of the launch file (``check_arguments`` reads them all).
+ARGUMENTS = ('law', 'mode', 'duration', 'bag', 'target', 'namespace', 'loop', *LAUNCH_BOOLS)
+
+
+def check_arguments(context: LaunchContext) -> list[LogInfo]:
+    """Refuse a bad argument before any process starts (``check_launch_arguments``).
+
+    launch logs the error as ``Caught exception in launch`` and exits with code 1, with
+    nothing started that could outlive it.
+    """
+    check_launch_arguments({name: LaunchConfiguration(name).perform(context)
+                            for name in ARGUMENTS})
+    return []
+
+
+def robot_state_nodes(context: LaunchContext) -> list[Node | RegisterEventHandler | LogInfo]:
+    """/tf of the URDF at the shaft angle of joint_states, where the package is installed.
+
+    RViz and Foxglove place the links by /tf. The plant or bridge publishes
+    robot_description itself (so do bags recorded without this node); the node's copy of
+    the same text is moved out of the way. Without ``robot_state_publisher`` installed
+    the graph runs on, with one warning and no /tf.
+    """
+    if not launch_bool('robot_state_publisher',
+                       LaunchConfiguration('robot_state_publisher').perform(context)):
+        return []
+    try:
+        get_package_prefix('robot_state_publisher')
+    except PackageNotFoundError:
+        return [LogInfo(msg='[WARN] robot_state_publisher is not installed: no /tf from '
+                            'joint_states (install ros-jazzy-robot-state-publisher, or '
+                            'pass robot_state_publisher:=false to silence this)')]
+    return ends_the_graph(Node(
+        package='robot_state_publisher', executable='robot_state_publisher',
+        name='robot_state_publisher',
+        parameters=[{'robot_description': read_urdf()}, sim_time_in_lockstep()],
+        remappings=[('robot_description', 'robot_state_publisher/robot_description')]),
+        'robot_state_publisher')
 
 
 def namespace_actions(context: LaunchContext) -> list[PushRosNamespace | SetRemap]:
@@ -245,18 +293,9 @@ def generate_launch_description() -> LaunchDescription:
             name='rig_emulator', output='screen',
             condition=IfCondition(PythonExpression(["'", target, "' == 'emulator'"]))),
             'rig_emulator'),
-        # /tf of the URDF at the shaft angle of joint_states (RViz and Foxglove place the
-        # links by /tf). The plant or bridge publishes robot_description itself (so do bags
-        # recorded without this node); its copy of the same text is moved out of the way.
-        *ends_the_graph(Node(
-            package='robot_state_publisher', executable='robot_state_publisher',
-            name='robot_state_publisher',
-            parameters=[{'robot_description': read_urdf()}, sim_time],
-            remappings=[('robot_description', 'robot_state_publisher/robot_description')],
-            condition=IfCondition(LaunchConfiguration('robot_state_publisher'))),
-            'robot_state_publisher'),
+        OpaqueFunction(function=robot_state_nodes),
     ])
     # config/dds.env: the Fast DDS profile config/fastdds.xml, UDP only (a killed subscriber
     # must not stall a publisher, docs/faults.md) with larger socket buffers.
     dds = [SetEnvironmentVariable(name, value) for name, value in dds_environment().items()]
-    return LaunchDescription([*args, *dds, nodes])
+    return LaunchDescription([*args, OpaqueFunction(function=check_arguments), *dds, nodes])

@@ -382,14 +382,16 @@ def test_the_launch_file_remaps_the_clock_into_its_namespace():
 
 
 def test_robot_state_publisher_runs_behind_its_argument_on_the_plants_urdf():
+    """The node's set-up; that it runs only if installed: test_ros2_launch.py."""
     tree = launch_tree()
     [rsp] = [n for n in calls(tree, 'Node') if package(n) == 'robot_state_publisher']
     keywords = {k.arg: ast.unparse(k.value) for k in rsp.keywords}
-    assert keywords['condition'] == (
-        "IfCondition(LaunchConfiguration('robot_state_publisher'))")
+    nodes = ast.unparse(function(tree, 'robot_state_nodes'))
+    assert "launch_bool('robot_state_publisher'" in nodes
+    assert "get_package_prefix('robot_state_publisher')" in nodes
     # The same text the plant and the bridge publish (vdc_description.read_urdf), stamped
     # in simulated time in lock-step.
-    assert keywords['parameters'] == "[{'robot_description': read_urdf()}, sim_time]"
+    assert keywords['parameters'] == "[{'robot_description': read_urdf()}, sim_time_in_lockstep()]"
     imported = {a.name for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)
                 and n.module == 'vdc_description' for a in n.names}
     assert 'read_urdf' in imported
@@ -402,4 +404,5 @@ def test_robot_state_publisher_runs_behind_its_argument_on_the_plants_urdf():
     assert default == 'true'
     # Inside the group that carries the namespace, like the suite's nodes.
     [group] = calls(tree, 'GroupAction')
-    assert any(rsp in list(ast.walk(element)) for element in group.args[0].elts)
+    assert 'OpaqueFunction(function=robot_state_nodes)' in {
+        ast.unparse(element) for element in group.args[0].elts}

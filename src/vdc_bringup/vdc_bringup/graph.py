@@ -39,7 +39,7 @@ import shutil
 import signal
 import subprocess
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -424,6 +424,34 @@ def launch_realtime_file(realtime: str, config_dir: Path | str) -> str:
 def launch_required_subscribers(record: str) -> list[str]:
     """The launch file's ``required_subscribers`` from its ``record`` argument text."""
     return required_subscribers(launch_bool('record', record))
+
+
+#: The launch file's boolean arguments.
+LAUNCH_BOOLS = ('record', 'robot_state_publisher', 'realtime')
+
+
+def check_launch_arguments(values: Mapping[str, str]) -> None:
+    """Refuse a bad launch argument before the launch starts any process.
+
+    ``values`` maps each argument of the launch file to its text. A launch that failed
+    half-way through would have started some nodes already; this runs first.
+
+    Raises:
+        ValueError: naming the first bad argument and what it may be.
+    """
+    Mode.parse(values['mode'])
+    run_process(values['target'])
+    for name in LAUNCH_BOOLS:
+        launch_bool(name, values[name])
+    launch_composed(values['loop'], values['mode'], values['target'])
+    clock_topic(values['namespace'])
+    try:
+        duration = float(values['duration'])
+    except ValueError:
+        duration = -1.0
+    if not duration >= 0.0:
+        raise ValueError(f"duration:={values['duration']!r}: must be a number of seconds "
+                         '>= 0 (0: until stopped)')
 
 
 def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,

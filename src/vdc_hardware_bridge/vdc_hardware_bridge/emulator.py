@@ -49,6 +49,7 @@ from typing import Any
 
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from vdc_common.modes import Mode
+from vdc_common.process import die_with_parent
 from vdc_common.valve_guard import OnReject, SafetyLimits, ValveGuard
 from vdc_experiments import config
 from vdc_hardware_bridge.calibration import Calibration
@@ -242,6 +243,7 @@ def parse_address(text: str) -> tuple[str, int]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line of ``rig_emulator``."""
+    die_with_parent()  # a launcher that dies takes the emulator with it
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--bridge', type=parse_address, default=('127.0.0.1', 47001),
                         help='where samples go: the bridge host:port')

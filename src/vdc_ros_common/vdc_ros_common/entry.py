@@ -16,7 +16,8 @@ installs its own (``node_main.ShutdownSignals``).
 
 Each console script of a node package names one of the functions below (its
 ``setup.py``), so the executables of the graph are listed here in one place. This module
-imports nothing of ROS or numpy: it runs before any of them is loaded.
+imports nothing of ROS or numpy: it runs before any of them is loaded. Its first act is
+``vdc_common.process.die_with_parent``: a node whose launcher dies gets SIGTERM.
 """
 
 from __future__ import annotations
@@ -27,6 +28,8 @@ import signal
 import sys
 from collections.abc import Callable
 from types import FrameType
+
+from vdc_common.process import die_with_parent
 
 #: The signals that stop a node (a terminal's Ctrl-C, ``ros2 launch``, ``kill``).
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -59,6 +62,7 @@ def held_main(module: str, attr: str = 'main') -> int:
         The entry function's exit code, or 0 if a signal came during the import (the
         entry function is then not called) or before the node installed its own handlers.
     """
+    die_with_parent()  # a launcher that dies (even by SIGKILL) stops the node: SIGTERM
     hold = ImportHold()
     for signum in SIGNALS:
         signal.signal(signum, hold)
