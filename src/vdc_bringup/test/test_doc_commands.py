@@ -68,9 +68,13 @@ BRIDGE = ('ros2 run vdc_hardware_bridge rig_emulator --mode realtime --loss 0.01
           'ros2 run vdc_hardware_bridge hardware_bridge --ros-args --params-file '
           'config/bridge.yaml --params-file config/common.yaml -p mode:=realtime',
           'ros2 service call /hardware_bridge/clear_fault std_srvs/srv/Trigger',
+          'ros2 lifecycle get /hardware_bridge',
+          'ros2 lifecycle set /hardware_bridge deactivate',
+          'ros2 lifecycle set /hardware_bridge activate',
           'ros2 run vdc_controller vdc_controller --ros-args --params-file '
           'config/controller.yaml --params-file config/common.yaml --params-file '
           'config/realtime.yaml -p mode:=realtime')
+BRIDGE_CONTROLLER = BRIDGE[-1]
 BAG_TOOLS = ('ros2 run vdc_bags replay --ros-args -p bag:=bags/<run>/vdc_bsi -p rate:=0.5',
              'ros2 run vdc_bags bag_recover bags/<run>/vdc_bsi',
              'ros2 run vdc_bags bag_tf bags/<run>/vdc_bsi /tmp/vdc_bsi_tf')
@@ -219,11 +223,29 @@ class Workspace:
         self.shells.append(Shell(command, proc, log))
         return self.shells[-1]
 
+    def sees_node(self, name: str) -> None:
+        """Wait until the ros2 daemon's graph has node ``name``, as a user's daemon has.
+
+        ``ros2 topic``, ``param`` and ``lifecycle`` ask the daemon (started by the first
+        of them); a daemon started a moment ago has not discovered the graph yet.
+        """
+        deadline = time.monotonic() + DEADLINE
+        while time.monotonic() < deadline:
+            listed = subprocess.run(['ros2', 'node', 'list'], env=self.env, cwd=self.root,
+                                    capture_output=True, text=True, check=False).stdout
+            if name in listed.split():
+                return
+            time.sleep(0.2)
+        raise AssertionError(f'the ros2 daemon did not see {name} in {DEADLINE:g} s')
+
     def close(self) -> None:
         for shell in self.shells:
             if shell.proc.poll() is None:
                 os.killpg(shell.proc.pid, signal.SIGKILL)
                 shell.proc.wait()
+        # The daemon the printed commands started (it outlives them by design).
+        subprocess.run(['ros2', 'daemon', 'stop'], env=self.env, cwd=self.root,
+                       capture_output=True, check=False, timeout=60)
 
 
 @pytest.fixture
@@ -265,6 +287,7 @@ def record_by_hand(ws: Workspace, during: Callable[[Workspace], None] | None = N
 
 def test_the_nodes_by_hand_record_a_complete_run(workspace):
     def tools_during_the_run(ws: Workspace) -> None:
+        ws.sees_node('/vdc_controller')
         echo = ws.run(DURING_THE_RUN[0], name='echo')
         echo.wait_for('angle:')
         for command in DURING_THE_RUN[1:]:
@@ -314,11 +337,25 @@ def test_the_bridge_by_hand_follows_the_emulator(workspace):
     emulator = workspace.run(BRIDGE[0], name='emulator')
     bridge = workspace.run(BRIDGE[1], name='bridge')
     bridge.wait_for('samples flowing')
-    controller = workspace.run(BRIDGE[3], name='controller')
+    controller = workspace.run(BRIDGE_CONTROLLER, name='controller')
     controller.wait_for('law vdc_bsi')
+    workspace.sees_node('/hardware_bridge')
     clear = workspace.run(BRIDGE[2], name='clear_fault')
     assert clear.end() == 0, clear.text()
     assert 'response:' in clear.text() and 'success=' in clear.text(), clear.text()
+
+    def lifecycle(index: int, words: str) -> None:
+        shell = workspace.run(BRIDGE[index], name=f'lifecycle{index}')
+        assert shell.end() == 0, shell.text()
+        assert words in shell.text(), shell.text()
+
+    lifecycle(3, 'active [3]')
+    lifecycle(4, 'Transitioning successful')
+    bridge.wait_for('inactive: valve at 0 V, output disabled')
+    lifecycle(3, 'inactive [2]')
+    lifecycle(5, 'Transitioning successful')
+    bridge.wait_for('active: valve output enabled')
+    lifecycle(3, 'active [3]')
     for shell in (controller, bridge, emulator):
         assert shell.stop() == 0, shell.text()[-3000:]
     assert 'Traceback' not in bridge.text() + controller.text()
