@@ -21,7 +21,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
+import yaml  # YAMLError; values are read by vdc_common.param_files
 
 from hydraulic_plant_sim import PlantParams
 from trajectory_gen import Profile, make_profile
@@ -79,7 +79,7 @@ def dds_environment(path: Path | str | None = None) -> dict[str, str]:
 
 def _read(path: Path) -> Any:
     try:
-        return yaml.safe_load(path.read_text())
+        return param_files.load_file(path)
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f'{path}: {exc}') from None
 

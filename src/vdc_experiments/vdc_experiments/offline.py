@@ -23,10 +23,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from hydraulic_plant_sim import HydraulicPlant, PlantParams
 from trajectory_gen import Profile
+from vdc_common import param_files
 from vdc_common.runlog import RunLog
 from vdc_controller import registry
 from vdc_controller.law import ControlLaw
@@ -178,10 +177,6 @@ def run_experiment(duration: float, out: Path, dt: float | None = None,
     return summary
 
 
-def parse_value(text: str) -> Any:
-    """'true'/'false', an integer, a float or a YAML list; anything else stays a string."""
-    value = yaml.safe_load(text)
-    return value if isinstance(value, (bool, int, float, list)) else text
 
 
 def parse_assignments(parser: argparse.ArgumentParser, option: str,
@@ -192,7 +187,7 @@ def parse_assignments(parser: argparse.ArgumentParser, option: str,
         name, sep, value = item.partition('=')
         if not sep or not name:
             parser.error(f'{option} {item!r}: expected NAME=VALUE')
-        out[name] = parse_value(value)
+        out[name] = param_files.parse_value(value)
     return out
 
 
