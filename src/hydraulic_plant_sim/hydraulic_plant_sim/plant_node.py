@@ -34,7 +34,11 @@ Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.ZERO``): a co
 is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is rejected, counted and replaced
 by 0 V (in lock-step the tick still advances, at 0 V). The dead-man engaging and
 releasing, and each rejected command, are reported on ``/diagnostics`` (with the command's
-age when the dead-man engaged), and once a second with the counters. Only
+age when the dead-man engaged), and once a second with the counters: OK while the run
+goes (lock-step has no dead-man: each tick waits for its command; in real time the wait for
+the first command is OK too), WARN while the real-time dead-man holds the valve. The
+reports carry the node's time: in lock-step the simulated time of the current tick (the
+/clock the plant publishes), in real time the wall clock. Only
 ``sim.command_timeout`` may change at run time; it is validated as at start-up.
 
 Run: ``ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml
@@ -186,7 +190,8 @@ class PlantSimNode(RangedParameters, Node):
             self.create_timer(0.1, self.on_resend_check, clock=steady)
         self.graph_view = NodeGraph(self, own, {topics.VALVE_COMMAND: self.command_sub})
         self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
-        self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360')
+        self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360',
+                                                   stamp=self.stamp)
         self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(
@@ -263,11 +268,36 @@ class PlantSimNode(RangedParameters, Node):
         self.guard.limits = dataclasses.replace(self.guard.limits,
                                                 command_timeout=self.timeout).validate()
 
+    def stamp(self) -> Time:
+        """The node's time for a /diagnostics stamp: in lock-step the simulated time.
+
+        The lock-step plant is the source of /clock and runs without ``use_sim_time``: its
+        reports carry the current tick's time (the /clock it published), as its samples do.
+        Real time: the node clock.
+        """
+        if self.mode is Mode.LOCKSTEP:
+            return to_time(self.tick * self.period_ns)
+        return self.get_clock().now().to_msg()
+
+    def summary(self) -> tuple[bytes, str]:
+        """Level and text of the once-a-second report.
+
+        Lock-step has no dead-man (each tick waits for its command): the run is OK. In real
+        time the dead-man is a WARN once it engaged after a valid command; before the first
+        command the valve waits at 0 V, which is the start, not a fault.
+        """
+        if self.mode is Mode.LOCKSTEP:
+            return diagnostics.OK, 'running' if self.started else 'waiting for the graph'
+        if not self.deadman:
+            return diagnostics.OK, 'running'
+        if math.isinf(self.guard.command_age(time.monotonic())):
+            return diagnostics.OK, 'waiting for the first valid command, valve at 0 V'
+        return diagnostics.WARN, 'dead-man: valve at 0 V'
+
     def on_summary(self) -> None:
         """Once a second: the fail-safe counters on /diagnostics."""
-        self.diagnostics.publish(
-            diagnostics.WARN if self.deadman else diagnostics.OK,
-            'dead-man: valve at 0 V' if self.deadman else 'running', self.counters())
+        level, text = self.summary()
+        self.diagnostics.publish(level, text, self.counters())
 
     def counters(self) -> dict[str, object]:
         """Diagnostic values of the valve fail-safes."""

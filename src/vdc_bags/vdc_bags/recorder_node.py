@@ -85,7 +85,7 @@ DESCRIPTIONS = {
     'flush_period': 'close and flush the open MCAP chunk this often: the most a SIGKILL '
                     'loses [s]',
     'include': "regular expression a topic name must match; empty = the recorder's "
-               'namespace: every topic under it and /diagnostics (every topic in /) [regex]',
+               'namespace: every topic under it (every topic in /) [regex]',
     'exclude': 'regular expression of topic names to skip [regex]',
     'expected_rates': 'topic=Hz of topics with a known rate, for expected-vs-received '
                       'counts (header stamps) [topic=Hz]',
@@ -106,12 +106,13 @@ def namespace_pattern(namespace: str) -> str:
     """The default ``include``: the topics of the recorder's own graph.
 
     In the root namespace every topic (``ros2 bag record -a``). In ``/arm1`` the topics
-    under ``/arm1/`` and the graph-wide ``/diagnostics``: a second graph in ``/arm2`` on the
-    same domain is not mixed into this bag.
+    under ``/arm1/``, its reports on ``/arm1/diagnostics`` included
+    (``vdc_ros_common.diagnostics``): a second graph in ``/arm2`` on the same domain is not
+    mixed into this bag.
     """
     if namespace.rstrip('/') == '':
         return '.*'
-    return rf'^({re.escape(namespace.rstrip("/"))}/|/diagnostics$)'
+    return rf'^{re.escape(namespace.rstrip("/"))}/'
 
 
 def _unused(msg: Any) -> None:

@@ -5,6 +5,11 @@ Every node of the suite reports through the standard diagnostics topic, so that
 once when a fault condition starts or ends (an *event*), and once a second with its
 counters (a *summary*). Values are strings, as the message defines them; each key carries
 its unit in brackets.
+
+The topic is the relative ``diagnostics``: in the root namespace that is the standard
+``/diagnostics``; a node pushed into ``/arm1`` reports on ``/arm1/diagnostics``, so two
+graphs on one domain keep their reports apart (each recorder records its own namespace).
+A monitor of a namespaced graph subscribes, or remaps, ``/arm1/diagnostics``.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-TOPIC = '/diagnostics'
+TOPIC = 'diagnostics'  # relative: <namespace>/diagnostics
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
 ERROR = DiagnosticStatus.ERROR
@@ -31,7 +36,7 @@ def _text(value: object) -> str:
 
 
 class Diagnostics:
-    """Publishes one node's DiagnosticStatus on ``/diagnostics``.
+    """Publishes one node's DiagnosticStatus on ``diagnostics`` (in the node's namespace).
 
     Args:
         node: the publishing node.
