@@ -4,6 +4,7 @@ import json
 import math
 import os
 import shutil
+import time
 import warnings
 from pathlib import Path
 
@@ -44,10 +45,14 @@ def replay_into_recorder(tmp: Path, bag: Path, params: dict, extra: dict | None 
     return out, g
 
 
+#: Replay speed of the test of every message: the six 1 kHz topics then make 1500 msg/s,
+#: within the recorder's lossless throughput on a host 3.8x slower than the one where
+#: bench_recorder measures about 8000 msg/s.
+RATE = 0.25
+
+
 def test_replay_publishes_every_message_once_in_order_with_scaled_timing(recorded, tmp_path):
-    # Half speed: the six 1 kHz topics make 3000 msg/s, within the recorder's lossless
-    # throughput (bench_recorder: about 8000 msg/s).
-    out, g = replay_into_recorder(tmp_path, recorded, {'rate': 0.5,
+    out, g = replay_into_recorder(tmp_path, recorded, {'rate': RATE,
                                                        'wait_for_subscribers': 1})
     try:
         assert g.wait('replay', timeout=120.0) == 0, g.tail('replay')
@@ -66,7 +71,7 @@ def test_replay_publishes_every_message_once_in_order_with_scaled_timing(recorde
     t_rep = np.array([t for t, _ in bagio.topic_messages(out, 'encoder')], float)
     span_orig = (t_orig[-1] - t_orig[0]) * 1e-9
     span_rep = (t_rep[-1] - t_rep[0]) * 1e-9
-    assert span_rep == pytest.approx(span_orig / 0.5, rel=0.05, abs=0.02)
+    assert span_rep == pytest.approx(span_orig / RATE, rel=0.05, abs=0.02)
 
 
 def test_open_loop_rerun_reproduces_the_recorded_commands(recorded, tmp_path):
@@ -141,13 +146,13 @@ def test_analysis_of_a_bag_without_metadata(recorded, tmp_path):
 
 
 def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
-    import time
-
     out, g = replay_into_recorder(tmp_path, recorded, {
         'topics': ['/encoder'], 'start_offset': 2.0, 'loop': True, 'rate': 1.0,
         'wait_for_subscribers': 1})
     try:
-        time.sleep(6.0)  # discovery, then about two passes over the last second
+        # Two passes over the last second, and the start of a third: the log says when
+        # each pass ends, whatever the host's speed.
+        assert g.wait_for_log('replay', 'pass 2 complete', timeout=120.0), g.tail('replay')
         assert g.processes['replay'].poll() is None  # looping: still running
     finally:
         g.stop()
@@ -168,7 +173,7 @@ def test_start_offset_topic_filter_and_loop(recorded, tmp_path):
 
 
 def test_replay_starts_at_once_by_default_as_ros2_bag_play(recorded, tmp_path):
-    """Issue 13, defect 11: nobody listening, default parameters: it plays and ends."""
+    """Nobody listening, default parameters: it plays and ends."""
     g = graph.Graph()
     g.start('replay', graph.node_command('replay', {'bag': str(recorded), 'rate': 0.0}),
             tmp_path)
@@ -182,9 +187,7 @@ def test_replay_starts_at_once_by_default_as_ros2_bag_play(recorded, tmp_path):
 
 
 def test_replay_that_waits_for_subscribers_says_for_which(recorded, tmp_path):
-    """Issue 13, defect 11: wait_for_subscribers:=1, nobody listening: one line names them."""
-    import time
-
+    """wait_for_subscribers:=1, nobody listening: one line names them, nothing plays."""
     g = graph.Graph()
     g.start('replay', graph.node_command('replay', {
         'bag': str(recorded), 'wait_for_subscribers': 1, 'topics': ['/encoder', '/pressures']}),
@@ -200,6 +203,70 @@ def test_replay_that_waits_for_subscribers_says_for_which(recorded, tmp_path):
     assert lines, log
     assert '/encoder (0/1)' in lines[0] and '/pressures (0/1)' in lines[0], lines[0]
     assert 'replay started' not in log, log
+
+
+def ros2_cli() -> str:
+    """The ``ros2`` command (the real ros2cli), as a user types it."""
+    found = shutil.which('ros2')
+    if found is None:
+        if os.environ.get('CI'):
+            pytest.fail('ros2 (ros2cli) is not on PATH')
+        pytest.skip('needs the ros2 CLI on PATH')
+    return found
+
+
+def test_a_lone_ros2_topic_hz_gets_its_topic_while_the_other_waits(recorded, tmp_path):
+    """Two topics, wait_for_subscribers:=1, one listener: its topic flows, the other waits."""
+    g = graph.Graph()
+    g.start('replay', graph.node_command('replay', {
+        'bag': str(recorded), 'wait_for_subscribers': 1, 'loop': True,
+        'topics': ['/encoder', '/pressures']}), tmp_path)
+    try:
+        assert g.wait_for_log('replay', 'waiting for subscribers', timeout=120.0), \
+            g.tail('replay')
+        # What a user types in a second terminal.
+        g.start('hz', [ros2_cli(), 'topic', 'hz', '/encoder'], tmp_path)
+        assert g.wait_for_log('hz', 'average rate', timeout=120.0), (
+            g.tail('hz'), g.tail('replay'))
+        log = g.logs['replay'].read_text()
+        assert 'replay started; /pressures wait for subscribers' in log, log
+    finally:
+        g.stop()
+    log = g.logs['replay'].read_text()
+    waits = [line for line in log.splitlines() if 'waiting for subscribers' in line]
+    assert '/encoder (0/1)' in waits[0] and '/pressures (0/1)' in waits[0], waits
+    # Once /encoder flows, the lines name only the topic still waiting.
+    started = log.index('replay started')
+    later = [line for line in log[started:].splitlines() if 'waiting for subscribers' in line]
+    assert all('/encoder' not in line and '/pressures (0/1)' in line for line in later), later
+
+
+def test_a_topic_that_gets_its_subscriber_later_joins_the_replay(recorded, tmp_path):
+    """The waiting topic flows from the bag time reached once its subscriber comes."""
+    out = tmp_path / 'late'
+    g = graph.Graph()
+    g.start('replay', graph.node_command('replay', {
+        'bag': str(recorded), 'wait_for_subscribers': 1, 'rate': RATE,
+        'topics': ['/encoder', '/pressures']}), tmp_path)
+    try:
+        assert g.wait_for_log('replay', 'waiting for subscribers', timeout=120.0)
+        g.start('hz', [ros2_cli(), 'topic', 'hz', '/encoder'], tmp_path)
+        assert g.wait_for_log('replay', 'replay started', timeout=120.0), g.tail('replay')
+        # A recorder of /pressures alone comes later: the topic then joins.
+        g.start('recorder', graph.node_command('recorder', {
+            'output': str(out), 'include': '^/pressures$'}), tmp_path)
+        assert g.wait('replay', timeout=180.0) == 0, g.tail('replay')
+    finally:
+        g.stop()
+    log = g.logs['replay'].read_text()
+    assert '/pressures: 1 subscriber(s), playing it from here' in log, log
+    skipped = int(log.split('playing it from here (')[1].split(' ')[0])
+    replayed = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(out, 'pressures')]
+    original = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(recorded, 'pressures')]
+    # What was sent is the tail of the bag, from where the subscriber came, in order.
+    assert 0 < len(replayed) and replayed == original[len(original) - len(replayed):]
+    assert len(replayed) + skipped == len(original), (len(replayed), skipped)
+    assert f'/pressures {skipped}' in log.split('replay complete')[1], log
 
 
 def test_a_stop_during_the_bag_load_ends_it(recorded):

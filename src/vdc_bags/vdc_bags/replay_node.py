@@ -5,14 +5,21 @@ order, with the recorded timing scaled by ``rate`` (2.0 = twice as fast). ``/clo
 replayed when the bag has it; otherwise, with ``publish_clock``, the node publishes the bag
 time on ``/clock`` so that sim-time nodes follow the replay.
 
-Options: ``rate``, ``loop``, ``topics`` (keep only these; empty = all), ``start_offset``
-[s into the bag], ``wait_for_subscribers``.
+Options: ``rate``, ``loop`` (start over at the end; the log says when each pass ends),
+``topics`` (keep only these; empty = all), ``start_offset`` [s into the bag],
+``wait_for_subscribers``.
 
 The start, as ``ros2 bag play`` does it: by default (``wait_for_subscribers`` 0) the replay
-starts at once, whoever listens. With ``wait_for_subscribers`` N it first waits until each
-replayed topic has N subscribers for 0.5 s in a row (``vdc_common.start_gate.StartGate``),
-and says so: one line naming the topics still short of subscribers, repeated every 5 s
-while it waits, and one when it starts.
+starts at once, whoever listens. With ``wait_for_subscribers`` N each replayed topic waits
+for its own N subscribers: a topic flows once it has had them for 0.5 s in a row
+(``vdc_common.start_gate.StartGate``: DDS matches the readers the graph shows), and the
+bag's clock starts with the first topic that flows. A topic still short of subscribers
+sends nothing meanwhile (its messages of that time are skipped and counted) and joins the
+replay, at the bag time then reached, once its subscribers are there. So a lone ``ros2
+topic hz /encoder`` gets ``/encoder`` while ``/pressures`` waits for a listener. The log
+says which topics it waits for: one line naming them (``/pressures (0/1)``) at once and
+every 5 s while any waits, one when the replay starts and one per topic that joins later;
+the last line counts what was skipped per topic.
 
 Open-loop re-run of a controller (``pace_topic``): the messages are grouped by their stamp
 (header stamp, or the /clock value), and the replay sends tick k's group only after it has
@@ -122,6 +129,12 @@ class ReplayNode(RangedParameters, Node):
         self.index = 0
         self.started = False
         self.gate = StartGate()
+        # wait_for_subscribers: each topic's own gate, and what it skipped while closed.
+        self.topic_gates = {topic: StartGate() for topic in self.publishers_}
+        self.flowing: set[str] = set()
+        self.skipped: dict[str, int] = {}
+        self.next_topic_check = 0.0
+        self.passes = 0  # loop: passes over the bag completed
         self.start_wall = 0.0
         self.next_wait_log = 0.0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -173,31 +186,84 @@ class ReplayNode(RangedParameters, Node):
     def missing(self) -> list[str]:
         """What the start still waits for: topics short of subscribers, the pace publisher."""
         short = [f'{t} ({n}/{self.required})' for t, n in
-                 ((t, self.count_subscribers(t)) for t in self.publishers_)
+                 ((t, self.count_subscribers(t)) for t in self.publishers_
+                  if t not in self.flowing)
                  if n < self.required]
         if self.pace_sub is not None and self.pace_sub.get_publisher_count() == 0:
             short.append(f'a publisher on {self.pace_sub.topic_name}')
         return short
 
-    def log_wait(self, missing: list[str], now: float) -> None:
-        """Say what the start waits for: at once, then every 5 s."""
-        if missing and now >= self.next_wait_log:
+    def log_wait(self, now: float, missing: list[str] | None = None) -> None:
+        """Say what the replay waits for (``missing()`` unless given): at once, then every 5 s."""
+        if now < self.next_wait_log:
+            return
+        if missing is None:
+            missing = self.missing()
+        if missing:
             self.next_wait_log = now + 5.0
             self.get_logger().info(
                 f'waiting for subscribers (wait_for_subscribers={self.required}): '
                 + ', '.join(missing))
 
+    def update_topics(self, now: float) -> tuple[list[str], bool]:
+        """Open the gate of each topic whose subscribers have been there for 0.5 s.
+
+        Returns the topics that started to flow now, and whether a topic has its
+        subscribers but not yet for 0.5 s (pending). After the start it asks at most every
+        0.1 s (a graph query per topic). A topic that flows stays open, as a publisher of
+        ``ros2 bag play`` does when its subscriber leaves.
+        """
+        if self.started and now < self.next_topic_check:
+            return [], False
+        self.next_topic_check = now + 0.1
+        opened, pending = [], False
+        for topic, gate in self.topic_gates.items():
+            if topic in self.flowing:
+                continue
+            ready = self.count_subscribers(topic) >= self.required
+            if gate.update(ready, now):
+                self.flowing.add(topic)
+                opened.append(topic)
+            elif ready:
+                pending = True
+        return opened, pending
+
+    def start(self, now: float) -> bool:
+        """True once the replay runs; until then, say what it waits for."""
+        if self.required == 0:
+            self.flowing = set(self.publishers_)
+        elif self.paced:
+            # Every topic and the pace publisher: tick 0 sent to nobody is never answered.
+            missing = self.missing()
+            self.log_wait(now, missing)
+            if not self.gate.update(not missing, now):
+                return False  # 0.5 s more: let DDS finish matching the readers shown
+            self.flowing = set(self.publishers_)
+        else:
+            _, pending = self.update_topics(now)
+            self.log_wait(now)
+            # A topic whose subscribers came with the first one's starts with it: a recorder
+            # subscribing every topic at once gets every message.
+            if not self.flowing or pending:
+                return False
+        self.started = True
+        self.start_wall = now
+        waiting = sorted(set(self.publishers_) - self.flowing)
+        self.get_logger().info('replay started' + (
+            f'; {", ".join(waiting)} wait for subscribers' if waiting else ''))
+        return True
+
     def pump(self) -> None:
         """Publish every message that is due (by time, or by pace)."""
-        if not self.started:
-            now = time.monotonic()
-            missing = self.missing() if self.required > 0 else []
-            self.log_wait(missing, now)
-            if self.required > 0 and not self.gate.update(not missing, now):
-                return  # 0.5 s more: let DDS finish matching the readers the graph shows
-            self.started = True
-            self.start_wall = now
-            self.get_logger().info('replay started')
+        now = time.monotonic()
+        if not self.started and not self.start(now):
+            return
+        if len(self.flowing) < len(self.publishers_):
+            for topic in self.update_topics(now)[0]:
+                self.get_logger().info(
+                    f'{topic}: {self.required} subscriber(s), playing it from here '
+                    f'({self.skipped.get(topic, 0)} messages skipped before)')
+            self.log_wait(now)
         first = self.messages[0][1]
         elapsed_ns = (time.monotonic() - self.start_wall) * 1e9 * self.rate
         while self.index < len(self.messages):
@@ -216,7 +282,10 @@ class ReplayNode(RangedParameters, Node):
                 break
             if self.clock_pub is not None:
                 self.clock_pub.publish(ClockMsg(clock=to_time(stamp)))
-            self.publishers_[topic].publish(raw)
+            if topic in self.flowing:
+                self.publishers_[topic].publish(raw)
+            else:
+                self.skipped[topic] = self.skipped.get(topic, 0) + 1
             self.index += 1
         if self.index >= len(self.messages):
             self.finished()
@@ -224,10 +293,18 @@ class ReplayNode(RangedParameters, Node):
     def finished(self) -> None:
         """End of the bag: loop or stop."""
         if self.loop:
+            self.passes += 1
+            self.get_logger().info(f'pass {self.passes} complete: {self.index} messages; '
+                                   'starting over (loop)')
             self.index = 0
             self.start_wall = time.monotonic()
             return
-        self.get_logger().info(f'replay complete: {self.index} messages')
+        skipped = sum(self.skipped.values())
+        self.get_logger().info(
+            f'replay complete: {self.index - skipped} messages' + (
+                ' (skipped, short of subscribers: ' + ', '.join(
+                    f'{t} {n}' for t, n in sorted(self.skipped.items())) + ')'
+                if skipped else ''))
         flush_publishers(self)
         rclpy.try_shutdown()
 
