@@ -7,11 +7,11 @@ hardware_bridge:
     target_port: 47002              # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     local_port: 47001               # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
-    sample_timeout: 1.0             # [s] issue 13: a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
-    autostart: true                 # issue 5: configure + activate at start-up; false under a lifecycle manager
+    sample_timeout: 1.0             # [s] a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
+    autostart: true                 # [-] as ros2 run users expect
     # lock-step: subscriber counts to wait for before the first sample, besides the controller
-    # and the trajectory (issue 13); = vdc_bringup.graph.required_subscribers(False), no recorder
-    required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # issue 13
+    # and the trajectory; = vdc_bringup.graph.required_subscribers(False), no recorder
+    required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] = vdc_bringup.graph.required_subscribers(False)
     calibration:
       counts_per_rev: 4096          # [-] thesis 4.1: 12-bit encoder
       zero_offset: 0                # [-] estimate: the emulator zeroes at theta = 0; set from the rig's homing
@@ -22,12 +22,12 @@ hardware_bridge:
       a_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
       b_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
     safety:
-      command_timeout: 0.02         # [s] issue 5: 0 V within 20 ms of the last valid command
+      command_timeout: 0.02         # [s] 0 V within 20 ms of the last valid command
       voltage_limit: 10.0           # [V] datasheet 4WRPEH: +-10 V input
       supply_pressure_max: 2.2e+7   # [Pa] estimate: 10 bar above the 210 bar relief (plant.yaml)
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max
-      # angle latch recovery (issue 13): commands back toward the range pass, clipped
+      # angle latch recovery: commands back toward the range pass, clipped
       recovery_voltage: 0.5         # [V] estimate: about 20 deg/s on the plant model, 0.4 deg coast after release (docs/bridge.md)
       recovery_margin: 0.01745329   # [rad] estimate: 1 deg inside the soft limits before ~/clear_fault succeeds
-      valve_sign: 1.0               # [-] estimate: the plant model (model.py: a positive voltage turns the shaft positively), emulator and calibration; -1 on a rig wired the other way
+      valve_sign: 1.0               # [-] estimate: as the plant model (model.py), the emulator and the calibration

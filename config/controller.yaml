@@ -1,7 +1,7 @@
 # Control laws: vdc_controller. SI units. Every value names its source.
 vdc_controller:
   ros__parameters:
-    law: vdc_bsi                    # a vdc_controller.registry name: pid | vdc | vdc_bsi | vdc_adaptive (issue 2 / node parameter); mode, control_period: common.yaml
+    law: vdc_bsi                    # [-] the default law; a launch or run chooses its own (law:=)
     bsi_placement: motion           # valve (thesis App. C/D) | motion: docs/results.md "Against the rig" (placement comparison)
     valve_bsi_lambda: 0.6           # [1/s] Table 4.1 lambda of VDC + backlash inverse (valve placement)
     pid:
@@ -15,7 +15,7 @@ vdc_controller:
       k_fp: 6.0e-8                  # [m^2/(N s)] Table 4.1 (k_fp beta = 72 1/s pressure-force loop)
       k_x: 2.0e-2                   # [m] Table 4.1
       gma_sigma: 0.6                # [-] thesis (4.2)
-      velocity_window: 16           # [samples] estimate: least-squares velocity over 16 ms; (4.1) is 6. With the default sensor noise the command steps 0.022 V/period against 0.19 V at 6 (issue 11); its 7.5 ms delay is carried forward with alpha_d (vdc.py)
+      velocity_window: 16           # [samples] estimate: least-squares velocity over 16 ms; (4.1) is 6. With the default sensor noise the command steps 0.022 V/period against 0.19 V at 6; its 7.5 ms delay is carried forward with alpha_d (vdc.py)
       force_lead: 0.0047            # [s] estimate: the force path's delay, spool 2 zeta / w_v = 2.2 ms (4WRPEH datasheet 100 Hz, 0.7) plus the (4.1) rate's 2.5 ms; at 2 Hz the lag otherwise acts as -120 N m s/rad of damping (docs/derivations.md)
       u_max: 10.0                   # [V] datasheet 4WRPEH
       force_rate_source: reference  # estimate: f_pr_dot of the reference model torque; HS of f_pr amplifies encoder noise (docs/derivations.md, tuning notes)
@@ -66,19 +66,19 @@ vdc_controller:
       torque_hysteresis: 5.0        # [N m] estimate: 2 % of the peak gravity torque
       adapt: true                   # thesis 4.4.2: adaptive
     adaptation:
-      method: least_squares         # [-] issue 11: J, mgl, T_C, b from the pressure torque (identification.py); p_function is chapter 3's (2.24)
+      method: least_squares         # [-] least squares on the pressure torque (identification.py); p_function: chapter 3's (2.24)
       rho: [2000.0, 10000.0, 200.0, 10000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # estimate: P-function gains; the first four for method p_function only; fluid/valve off (docs/derivations.md: noise-driven drift)
       lower_ratio: 0.2              # [-] estimate: bounds at 20 % of nominal
-      upper_ratio: 4.0              # [-] estimate: and 400 %, wide enough for friction x2 on a friction model already 0.67x the rig nominal (issue 11)
+      upper_ratio: 4.0              # [-] estimate: and 400 %, wide enough for friction x2 on a friction model already 0.67x the rig nominal
       filter_bandwidth: 6.2831853   # [rad/s] estimate: 1 Hz, above the references' content; 2 Hz doubled the inertia bias from encoder noise (-5.8 % against -0.9 %, docs/derivations.md)
       decimation: 10                # [-] estimate: 100 Hz updates, the filtered signals carry nothing faster
       prior_std: [0.1, 0.5, 0.5, 0.5]  # [-] estimate: 1 sigma of J, mgl, T_C, b / nominal; J follows from the masses (Table B.1, 1.3), so on the thesis sine, where only mgl - J is excited, J stays near it (at 0.5 it ran to its 0.2x bound)
       torque_noise_std: 60.0        # [N m] estimate: the filtered residual is correlated over ~0.3 s, so 60 rather than its 13 N m rms (docs/derivations.md)
-      hydraulics: true              # [-] issue 11: identify the valve gain k, 1/beta and the gap ratio g from the pressure force (identification.HydraulicIdentifier)
+      hydraulics: true              # [-] identify the valve gain k, 1/beta and the gap ratio g from the pressure force (identification.HydraulicIdentifier)
       hydraulic_prior_std: [0.3, 0.3, 0.5]  # [-] estimate: 1 sigma of k (a servo valve's rated-flow spread), 1/beta (air content) and g (the inverse's gap error)
       flow_noise_std: 1.0e-4        # [m^2/s] estimate: chosen on the robustness matrix (at 2e-5, the residual's level, g and 1/beta traded on sin(3t)'s gap cells); checked on its held-out cells (docs/derivations.md)
     supervisor:
-      stale_timeout: 0.02           # [s] issue 6: no encoder or pressure message for 20 ms -> 0 V
+      stale_timeout: 0.02           # [s] no encoder or pressure message for 20 ms -> 0 V
       check_period: 0.002           # [s] estimate: age check every 2 periods; reaction <= 22 ms
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, 32 deg below the thesis sine (4.9)
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, 38 deg above the thesis sine (4.9)

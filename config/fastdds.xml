@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Fast DDS profile of every node of the suite (issue 12; docs/realtime.md, "Network").
+  Fast DDS profile of every node of the suite (docs/realtime.md, "Network").
   config/dds.env names it (FASTRTPS_DEFAULT_PROFILES_FILE): tools/rosenv exports it and the
   launch file sets it. fastdds_localhost.xml is the same with the loopback whitelist, for
   one host alone (the tests).
@@ -15,7 +15,7 @@
   docs/realtime.md). Estimate, measured: bench/bench_recorder.py under the background load at
   the rig's priorities; at the publisher's top rate (about 24 000 msg/s) the recorder lost a
   quarter of the messages with the default buffers (Udp RcvbufErrors) and none with these
-  (docs/benchmarks.md, fifth stop).
+  (docs/benchmarks.md).
 
   rmw_fastrtps adds its own shared-memory transport under ROS_AUTOMATIC_DISCOVERY_RANGE=
   LOCALHOST whatever this file says, so the suite keeps to localhost with the whitelist of
@@ -23,7 +23,7 @@
 
   Every writer's heartbeat every 100 ms instead of Fast DDS's 3 s (the default data_writer
   profile; rmw_fastrtps sets the ROS QoS over it and leaves its timing). Estimate, measured
-  (issue 12, ninth stop; docs/realtime.md, "The heartbeat"): with 3 s, a reliable 1 kHz writer
+  (docs/realtime.md, "The heartbeat"): with 3 s, a reliable 1 kHz writer
   with the 1000-deep history of topics.DATA_QOS had its readers' acknowledgements come in
   for a whole history at once, and its process's receive thread spent 2-3 ms taking the
   acknowledged samples out of it (perf: WriterHistory::matches_change, find_change_nts)

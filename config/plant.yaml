@@ -11,7 +11,7 @@ hydraulic_plant_sim:
       # and the trajectory it always waits for; real time: without the /clock entries); the
       # graph without a recorder (vdc_bringup.graph.required_subscribers(False)). To record
       # from the first tick see docs/node_graph.md.
-      required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # issue 13
+      required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] lock-step: the graph and the launch file give the list, vdc_bringup.graph.required_subscribers
     supply_pressure: 1.0e+7          # [Pa] estimate: 100 bar, a common lab HPU setting; thesis 4.1 measures p_s but gives no value
     tank_pressure: 0.0              # [Pa] thesis 4.1: tank pressure assumed 0 bar
     atmospheric_pressure: 1.013e+5   # [Pa] standard atmosphere (gauge to absolute)
@@ -57,7 +57,7 @@ hydraulic_plant_sim:
     encoder_counts_per_rev: 4096    # [-] thesis 4.1: +-0.0878 deg (<= 12 bit) -> 360/4096 = 0.0879 deg
     pressure_range_max: 2.5e+7       # [Pa] thesis 4.1: Trafag NAH 8253, 0-250 bar
     pressure_resolution: 2.5e+4      # [Pa] thesis 4.1: 0.25 bar
-    angle_noise_std: 3.8e-4         # [rad] estimate: a quarter count; an incremental encoder has no analog noise, only edge jitter from vibration (issue 11)
+    angle_noise_std: 3.8e-4         # [rad] estimate: a quarter count; an incremental encoder has no analog noise, only edge jitter from vibration
     pressure_noise_std: 2.5e+4      # [Pa] estimate: 0.25 bar = 0.1 % FS, the random part of the Trafag NAH 8253's +-0.3 % FS accuracy (the rest is static), one resolution step
     noise_seed: 0                   # [-] estimate: fixed seed for reproducible runs
     max_substep: 5.0e-5             # [s] estimate: RK4 sub-step, validated against solve_ivp (Radau) in test_model.py

@@ -1,11 +1,11 @@
-# Real-time settings of a rig run (issue 12; docs/realtime.md). Given after each node's own
+# Real-time settings of a rig run (docs/realtime.md). Given after each node's own
 # file and common.yaml: ros2 launch vdc_bringup thesis_experiment.launch.py mode:=realtime
 # realtime:=true, or --params-file config/realtime.yaml on each ros2 run. SCHED_FIFO needs
 # CAP_SYS_NICE or an rtprio limit; a refused setting gives one WARN and the node runs on.
 # The loop (plant or bridge, and the controller) at SCHED_FIFO; the trajectory (it feeds the
 # controller every period) and the recorder on the normal scheduler at nice -10, ahead of a
-# normal-priority load but not starving it: with them at SCHED_FIFO too (45 and 1, until
-# issue 12's sixth stop) the FIFO threads took nearly both cores, Linux 6.12+'s fair server
+# normal-priority load but not starving it: with them at SCHED_FIFO too (45 and 1, as first
+# tried; docs/benchmarks.md) the FIFO threads took nearly both cores, Linux 6.12+'s fair server
 # then gave the starved load 50 ms a second above every FIFO thread, and 2 of 3 loaded runs
 # stalled the loop 28-56 ms with dead-man events; at nice -10, 0 of 3 (docs/realtime.md,
 # "The fair server"). Measured in bench/bench_realtime.py (docs/benchmarks.md). The

@@ -4,9 +4,9 @@ trajectory_gen:
   ros__parameters:
     profile: sine                   # thesis (4.9)
     lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
-    duration: 0.0                   # [s] issue 3: the plant's duration, so no reference follows the last tick; 0 = unbounded
+    duration: 0.0                   # [s] the plant's duration, so no reference follows the last tick; 0 = unbounded
     check_horizon: 300.0            # [s] estimate: start-up limit scan of an unbounded run, 5 sine periods of (4.9) and the chirp's sweep
-    required_subscribers: ['reference=1']  # issue 12: lock-step, /clock is followed once reference has these matched (the controller); the graph and the launch file give the plant's list, vdc_bringup.graph.required_subscribers
+    required_subscribers: ['reference=1']  # [topic=count] the controller's subscription; vdc_bringup.graph gives the list
     limits:
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max
@@ -32,7 +32,7 @@ trajectory_gen:
       f0: 0.1                       # [Hz] estimate
       f1: 2.0                       # [Hz] estimate: below the 4.5 Hz hydraulic resonance
       sweep_time: 60.0              # [s] estimate
-    multisine:                      # issue 11: the thesis sine (4.9) plus a 1 deg, 1 Hz excitation, which separates J from mgl (vdc_controller/identification.py)
+    multisine:                      # the thesis sine (4.9) plus a 1 deg, 1 Hz excitation, which separates J from mgl (vdc_controller/identification.py)
       amplitudes: [0.17453293, 0.017453293]  # [rad] thesis (4.9): 10 deg; estimate: 1 deg of excitation, 0.11 rad/s and 0.69 rad/s^2 on top of the sine
       frequencies: [0.15915494, 1.0]  # [Hz] thesis (4.9): 1 rad/s; estimate: 1 Hz, where J w^2 / mgl = 4, against 0.1 at the sine's 1 rad/s
       phases: [0.0, 0.0]            # [rad] estimate: both start at the bias (moving, 0.28 rad/s, as the thesis sine does)

@@ -1,6 +1,6 @@
 """The lock-step loop composed: simulator, trajectory and controller in one process.
 
-ROS 2 composition for rclpy (issue 12): the same three node classes that ``ros2 run``
+ROS 2 composition for rclpy: the same three node classes that ``ros2 run``
 starts one per process (``hydraulic_plant_sim``, ``trajectory_gen``, ``vdc_controller``)
 are built in one process and spun by one executor. With the lean executor's
 intra-process delivery (``realtime.intra_process``, on by default) a message from one of

@@ -7,7 +7,7 @@ starting node's subscription, that subscribes ``encoder``, ``pressures`` and
 ``/clock``), and the configured subscriber counts (``required_subscribers``: the
 recorder, for one) are met. Any subscriber is not enough: a ``ros2 topic echo`` on the
 encoder satisfied the counts before the controller existed, and tick 0 went to nobody
-(issue 13). What the graph still lacks is named (``StartGate.waiting_report``).
+What the graph still lacks is named (``StartGate.waiting_report``).
 
 Discovery is not atomic: an endpoint seen once may not yet be matched by every peer. The
 gate therefore opens only after its condition has held without a break for ``hold``
@@ -83,7 +83,7 @@ def realtime_required(required: Mapping[str, int]) -> dict[str, int]:
 
     There is no /clock in real time; every other count (the controller's and the
     recorder's subscriptions) applies as in lock-step, so a recorder started first records
-    from the first sample on (issue 12: every sample in the bag). No role is waited for: a
+    from the first sample on (every sample in the bag). No role is waited for: a
     real-time loop runs with whoever is there (the valve's dead-man holds 0 V until
     commands come), and a simulator alone (a latency benchmark) runs with its counts.
     """

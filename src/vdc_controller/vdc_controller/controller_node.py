@@ -80,7 +80,7 @@ from vdc_ros_common.params import (
 from vdc_ros_common.timeutil import period_ns, to_ns
 
 NAN = math.nan
-LOG_THROTTLE = 1.0  # [s] at most one stale / out-of-range line a second (issue 13)
+LOG_THROTTLE = 1.0  # [s] at most one stale / out-of-range line a second
 
 PLUGIN_DESCRIPTION = ('modules to import before the law is looked up; each registers laws '
                       '(vdc_controller.registry.register) [-]')

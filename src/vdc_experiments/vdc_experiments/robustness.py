@@ -1,4 +1,4 @@
-r"""The robustness matrix: every law on plants and references it was not tuned on (issue 11).
+r"""The robustness matrix: every law on plants and references it was not tuned on.
 
 Usage::
 
@@ -10,7 +10,7 @@ Runs the laws ``LAWS`` (the four registered laws, the thesis's valve placement a
 every reference of ``REFERENCES``, over two worker processes, and writes
 ``<out>/summary.json`` (one entry per cell: steady max |e| of the encoder's and of the true
 angle, RMS, mean command step, saturation fraction, final estimates against the plant's
-truth), ``<out>/results.md`` (the tables and the acceptance checks of issue 11) and
+truth), ``<out>/results.md`` (the tables and the acceptance checks) and
 ``<out>/fig_convergence.png`` (the estimates against time). Any cell can be rerun alone with
 the offline command that each entry's ``command`` gives (``cell_command``), e.g.::
 

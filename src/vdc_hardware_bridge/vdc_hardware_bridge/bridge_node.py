@@ -151,7 +151,7 @@ RANGES = {'target_port': PORT, 'local_port': PORT,
 DEADMAN_CHECK = 0.002  # [s]
 SWITCH_INTERVAL = 2e-4  # [s] GIL hand-over between the receiver thread and the executor
 RECEIVE_BUFFER = 1 << 20  # [bytes] UDP receive buffer (Linux caps it at rmem_max)
-LOG_THROTTLE = 1.0  # [s] at most one line per this long of a repeating warning (issue 13)
+LOG_THROTTLE = 1.0  # [s] at most one line per this long of a repeating warning
 
 
 class BridgeNode(RangedParameters, LifecycleNode):
@@ -192,7 +192,7 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.last_angle = 0.0
         self.last_supply = 0.0
         self.link_delay = 0.0
-        # The link's health (issue 13): no sample for sample_timeout after configure is an
+        # The link's health: no sample for sample_timeout after configure is an
         # ERROR; 'flowing' is said once samples arrive.
         self.link_opened: float | None = None  # monotonic time of configure
         self.last_rx: float | None = None  # monotonic time of the last SAMPLE datagram
@@ -282,7 +282,7 @@ class BridgeNode(RangedParameters, LifecycleNode):
             self.guard.enabled = True
             latched, hint = self.guard.latched, self.guard.recovery_hint()
         if latched:
-            # The latch outlives the lifecycle: it says so, and how to get out (issue 13).
+            # The latch outlives the lifecycle: it says so, and how to get out.
             self.get_logger().warning(
                 f'active: valve output enabled, fault {latched.name} still latched; {hint}'
                 ' (~/clear_fault)')
