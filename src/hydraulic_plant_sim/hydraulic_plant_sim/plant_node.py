@@ -98,7 +98,8 @@ SIM_DEFAULTS = {
                                  'controller_status=0', '/clock=3'],
 }
 SIM_DESCRIPTIONS = {
-    'sim.duration': 'simulated time to run, 0 = until stopped [s]',
+    'sim.duration': 'time to run (lock-step: simulated; real time: wall, from the first '
+                    'sample), 0 = unbounded: until stopped [s]',
     'sim.initial_angle': 'shaft angle at rest at t = 0 [rad]',
     'sim.command_timeout': 'real-time dead-man: older commands count as 0 V [s]',
     'sim.required_subscribers': 'topic=count pairs to wait for before the first tick '
@@ -196,7 +197,8 @@ class PlantSimNode(RangedParameters, Node):
         validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(
             f'{self.mode} plant, T = {self.period * 1e3:g} ms, '
-            f'{"unbounded" if self.ticks == 0 else f"{self.ticks} ticks"}')
+            + (f'{self.ticks} ticks' if self.ticks else
+               'sim.duration = 0: unbounded, runs until stopped (Ctrl-C or SIGTERM)'))
 
     # ----------------------------------------------------------------- lock-step
     @property

@@ -17,6 +17,9 @@ process of its own, and the bags of the two are byte-identical (``test_graph.py`
 hardware bridge (``vdc_hardware_bridge``: UDP, raw counts and ADC codes, lock-step), in
 place of the simulator node; everything else, the bags included, is the same.
 
+Ctrl-C stops the running law's graph (its bag is finalised), prints where the bags so far
+are, complete and partial, and exits with 130, without a table.
+
 Usage (inside the ROS environment, see ``make demo``)::
 
     python -m vdc_bringup.demo --duration 120 --out bags/thesis
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -100,6 +104,22 @@ def summarize_bags(out: Path, laws: Sequence[str]) -> dict[str, dict[str, object
     return summary
 
 
+#: Exit code after Ctrl-C (128 + SIGINT), as a shell reports an interrupted command.
+INTERRUPTED = 128 + signal.SIGINT
+
+
+def interrupted_report(out: Path, laws: Sequence[str], done: Sequence[str]) -> str:
+    """What an interrupted demo leaves: the complete bags, the partial one, no table."""
+    lines = [f'interrupted: no table; the bags so far are in {out}/']
+    for law in laws:
+        bag = out / law
+        if law in done:
+            lines.append(f'  {bag}  complete')
+        elif bag.exists():
+            lines.append(f'  {bag}  partial (cut short; readable: make analyze BAGS={bag})')
+    return '\n'.join(lines)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -125,10 +145,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     if any((out / law).exists() for law in laws):
         parser.error(f'{out} already holds bags for these laws; choose another --out')
     out.mkdir(parents=True, exist_ok=True)
-    for law in laws:
-        print(f'running {law} ...', file=sys.stderr, flush=True)
-        run_law(law, args.duration, out, target=args.target,
-                composed=args.loop == 'composed')
+    done: list[str] = []
+    try:
+        for law in laws:
+            print(f'running {law} ...', file=sys.stderr, flush=True)
+            run_law(law, args.duration, out, target=args.target,
+                    composed=args.loop == 'composed')
+            done.append(law)
+    except KeyboardInterrupt:
+        # Ctrl-C: run_law's graph.stop() has finalised the running law's bag.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: let this finish
+        print(interrupted_report(out, laws, done), file=sys.stderr, flush=True)
+        return INTERRUPTED
     summary = summarize_bags(out, laws)
     (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
     table = format_table(summary)

@@ -10,7 +10,10 @@ parameter), each with its ``configure`` function here:
   thesis's valve-signal placement (``valve``, Appendix C/D, with Table 4.1's lambda = 0.6)
   or the motion placement (``motion``, the default, which compensates the physical
   backlash better: see docs/results.md, against the rig).
-* ``vdc_adaptive``: ``vdc_bsi`` plus the P-function parameter adaptation of chapter 3.
+* ``vdc_adaptive``: ``vdc_bsi`` plus the arm's inertia, gravity and friction identified
+  online by least squares on the pressure torque, and the valve gain and 1/beta on the
+  pressure force (``identification.py``; ``adaptation.method`` ``p_function`` selects the
+  P-function laws (2.24) of chapter 3 instead).
 
 Units. Everything here is SI. Table 4.1's PID gains are read as V per degree (see
 ``pid.py``); k_x = 2e-2 [m], k_fp = 6e-8 [m^2/(N s)] and lambda [1/s] fit the SI derivation

@@ -112,5 +112,5 @@ register(LawSpec('vdc', 'VDC (chapter 3), Table 4.1 gains, no backlash inverse',
                  partial(presets.vdc_config, 'vdc'), VdcController))
 register(LawSpec('vdc_bsi', 'VDC + adaptive backlash inverse (bsi_placement: valve | motion)',
                  partial(presets.vdc_config, 'vdc_bsi'), VdcController))
-register(LawSpec('vdc_adaptive', 'VDC + backlash inverse + P-function parameter adaptation',
+register(LawSpec('vdc_adaptive', 'VDC + backlash inverse + online least-squares identification',
                  partial(presets.vdc_config, 'vdc_adaptive'), VdcController))

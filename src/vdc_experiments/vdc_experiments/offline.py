@@ -49,7 +49,7 @@ RUN_DESCRIPTIONS = {
     'pid': 'PID, Table 4.1 gains',
     'vdc': 'VDC, Table 4.1 gains, gravity in the model',
     'vdc_bsi': 'VDC + adaptive backlash inverse (motion)',
-    'vdc_adaptive': 'VDC + backlash inverse + P-function parameter adaptation',
+    'vdc_adaptive': 'VDC + backlash inverse + online least-squares identification',
 }
 # Variants of registered laws that the comparison adds (the thesis's own choices).
 VARIANTS = (
