@@ -92,8 +92,12 @@ class Listener:
         self.thread.join(timeout=2.0)
 
 
-def finish(g: graph.Graph, timeout: float = 120.0) -> str:
-    """Wait for the plant to complete, stop the graph, return the plant's log."""
+def finish(g: graph.Graph, timeout: float = 600.0) -> str:
+    """Wait for the plant to complete, stop the graph, return the plant's log.
+
+    ``timeout`` guards against a run that hangs: a 12 s lock-step run with a recorder took
+    150 s on a host 3.8x slower than this one (real-time factor 0.08).
+    """
     try:
         code = g.wait('plant', timeout=timeout)
         assert code == 0, g.tail('plant', 40)
@@ -124,7 +128,7 @@ def test_an_echo_first_and_the_controller_5_s_late_still_runs(tmp_path):
             'the plant ran without a controller'
         g.start('controller', graph.node_command('controller', {'law': 'vdc_bsi'},
                                                  use_sim_time=True), logs)
-        log = finish(g, timeout=90.0)
+        log = finish(g)
     finally:
         g.stop()
         echo.close()
@@ -185,7 +189,7 @@ def test_an_unanswered_tick_is_sent_again_unchanged(tmp_path):
         g.start('trajectory', graph.node_command(
             'trajectory', {'duration': duration}, use_sim_time=True), logs)
         g.start('plant', graph.node_command('plant', {'sim.duration': duration}), logs)
-        log = finish(g, timeout=90.0)
+        log = finish(g)
     finally:
         g.stop()
         fake.close()

@@ -60,6 +60,12 @@ NODES = {
 }
 
 
+#: How long ``Graph.stop`` waits for the processes to exit on SIGINT before it kills the
+#: stragglers [s]: a guard sized for a 2-core host 3.8x slower than this one, where closing
+#: a bag and tearing rclpy down takes several seconds; a node that hangs is still killed.
+STOP_TIMEOUT = 20.0
+
+
 class GraphError(RuntimeError):
     """A node could not be started or did not finish as expected."""
 
@@ -253,7 +259,7 @@ class Graph:
                     progress(self.logs[name].read_text(errors='replace'))
         raise GraphError(f'{name} did not finish within {timeout:g} s:\n' + self.tail(name))
 
-    def stop(self, timeout: float = 10.0) -> dict[str, int]:
+    def stop(self, timeout: float = STOP_TIMEOUT) -> dict[str, int]:
         """SIGINT every running process (like Ctrl-C), then wait; SIGKILL stragglers.
 
         A straggler first gets SIGUSR1, on which the suite's nodes dump every thread's
@@ -329,7 +335,7 @@ class Graph:
             time.sleep(0.05)
         raise GraphError(f'{run} did not finish within {timeout:g} s:\n' + self.tail(run))
 
-    def wait_for_log(self, name: str, text: str, timeout: float = 30.0) -> bool:
+    def wait_for_log(self, name: str, text: str, timeout: float = 60.0) -> bool:
         """Wait until a process's log contains ``text``; False if ``timeout`` s pass first."""
         deadline = time.monotonic() + timeout
         while text not in self.logs[name].read_text(errors='replace'):

@@ -36,6 +36,11 @@ WATCHABLE = {'valve_command': (ValveCommand, topics.VALVE_COMMAND),
              'reference': (Reference, topics.REFERENCE)}
 
 
+#: Default guard of a wait for a message [s]: what a slow host (3.8x this machine's Python)
+#: under load needs to answer at all, with room; a failure guard, not an expected delay.
+WAIT = 10.0
+
+
 class ProbeError(RuntimeError):
     """The graph under test did not answer."""
 
@@ -100,9 +105,13 @@ class Received:
         with self.cond:
             return self.items[-1] if self.items else None
 
-    def first(self, t0: float, match: Callable[[Any], bool], timeout: float = 3.0
+    def first(self, t0: float, match: Callable[[Any], bool], timeout: float = WAIT
               ) -> tuple[float, Any] | None:
-        """Wait for the first message received after ``t0`` that ``match`` accepts."""
+        """Wait for the first message received after ``t0`` that ``match`` accepts.
+
+        ``timeout`` guards against a graph that never answers; how soon it answers is the
+        caller's to judge (from the receive time returned).
+        """
         deadline = time.monotonic() + timeout
         checked = 0
         with self.cond:
@@ -169,7 +178,7 @@ class Probe:
         self.pub[topic].publish(msg)
         return msg
 
-    def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 30.0) -> None:
+    def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 60.0) -> None:
         """Wait until ``topic`` has ``count`` subscribers other than the probe."""
         own = 1 if topic in self.rx else 0
         deadline = time.monotonic() + timeout
@@ -179,7 +188,7 @@ class Probe:
             time.sleep(0.05)
 
     def lockstep_tick(self, k: int, period_ns: int, angle: float, pressures: tuple[float, ...],
-                      reference: float, timeout: float = 5.0) -> ValveCommand:
+                      reference: float, timeout: float = WAIT) -> ValveCommand:
         """Play one lock-step tick for a controller: /clock, samples, wait for the command.
 
         Args:
@@ -209,7 +218,7 @@ class Probe:
             raise ProbeError(f'no command for tick {k}')
         return hit[1]
 
-    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 10.0) -> Any:
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 30.0) -> Any:
         """Call the service ``name`` and wait for its response (the executor thread spins).
 
         Raises:
@@ -229,7 +238,7 @@ class Probe:
         finally:
             self.node.destroy_client(client)
 
-    def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 10.0
+    def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 30.0
                        ) -> list[Any]:
         """Call ``<node>/set_parameters`` (like ``ros2 param set``); the results."""
         request = SetParameters.Request(parameters=[
@@ -237,7 +246,7 @@ class Probe:
         return list(self.call(SetParameters, f'{node}/set_parameters', request,
                               timeout).results)
 
-    def diagnostic(self, t0: float, node: str, words: str, timeout: float = 3.0
+    def diagnostic(self, t0: float, node: str, words: str, timeout: float = WAIT
                    ) -> tuple[float, Any] | None:
         """First /diagnostics status of ``node`` after ``t0`` whose message has ``words``."""
         return self.rx['diagnostics'].first(
