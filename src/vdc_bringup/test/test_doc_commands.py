@@ -57,6 +57,7 @@ HAND_RUN = (
 NAMESPACED_PLANT = ('ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file '
                     'config/plant.yaml --params-file config/common.yaml -r __ns:=/arm1 '
                     '-r /clock:=/arm1/clock')
+NAMESPACED_DIAGNOSTICS = 'ros2 topic echo /arm1/diagnostics'
 DURING_THE_RUN = ('ros2 topic echo /encoder', 'ros2 param set /vdc_controller pid.kp 6.0',
                   'ros2 param set /vdc_controller pid.kp 6')
 LAUNCHES = (f'{LAUNCH} law:=vdc_adaptive duration:=120', f'{LAUNCH} record:=false',
@@ -87,7 +88,8 @@ PLUGINS = ('PYTHONPATH=~/laws:$PYTHONPATH ros2 run vdc_controller vdc_controller
            'vdc_controller --ros-args -p plugins:="[\'toy_law\']" -p law:=toy_p')
 SCENARIOS = {
     'test_the_nodes_by_hand_record_a_complete_run': (*HAND_RUN, *DURING_THE_RUN),
-    'test_a_namespaced_graph_by_hand_runs_in_its_namespace': (NAMESPACED_PLANT,),
+    'test_a_namespaced_graph_by_hand_runs_in_its_namespace': (NAMESPACED_PLANT,
+                                                              NAMESPACED_DIAGNOSTICS),
     'test_the_printed_launches_end_with_their_run': LAUNCHES,
     'test_the_composed_loop_by_hand_completes_its_run': (COMPOSED,),
     'test_the_bridge_by_hand_follows_the_emulator': BRIDGE,
@@ -306,12 +308,16 @@ def test_a_namespaced_graph_by_hand_runs_in_its_namespace(workspace):
     the recorder" (docs/node_graph.md)."""
     remaps = ('-r', '__ns:=/arm1', '-r', '/clock:=/arm1/clock')
     others = [workspace.run(command, *remaps) for command in (HAND_RUN[0], *HAND_RUN[2:])]
-    plant = workspace.run(NAMESPACED_PLANT, '-p sim.duration:=2.0', name='plant')
+    plant = workspace.run(NAMESPACED_PLANT, '-p sim.duration:=5.0', name='plant')
+    workspace.sees_node('/arm1/hydraulic_plant_sim')
+    diagnostics = workspace.run(NAMESPACED_DIAGNOSTICS, name='diagnostics')
+    diagnostics.wait_for('name: /arm1/vdc_controller')
     assert plant.end() == 0, plant.text()[-3000:]
+    diagnostics.stop()
     for shell in others:
         assert shell.stop() == 0, shell.text()[-3000:]
     counts = assert_valid_bag(workspace.root / 'bags' / 'run1')
-    assert counts['/arm1/encoder'] == 2000, counts
+    assert counts['/arm1/encoder'] == 5000, counts
     assert not any(topic.startswith(('/encoder', '/clock')) for topic in counts), counts
 
 
