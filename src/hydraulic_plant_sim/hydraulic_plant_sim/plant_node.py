@@ -58,6 +58,7 @@ from rosgraph_msgs.msg import Clock
 
 from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
+from vdc_common.loop_health import LoopHealth
 from vdc_common.modes import Mode
 from vdc_common.param_files import parameter_sources
 from vdc_common.ranges import NON_NEGATIVE
@@ -161,6 +162,8 @@ class PlantSimNode(RangedParameters, Node):
                                 OnReject.ZERO)
         self.guard.enabled = True
         self.applied = 0.0
+        # Real time: ticks due, late and answered (/diagnostics once a second).
+        self.loop = LoopHealth(self.period)
 
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.robot_state = RobotState(self, topics.DATA_QOS, velocity=True, effort=True)
@@ -264,7 +267,17 @@ class PlantSimNode(RangedParameters, Node):
                                                 command_timeout=self.timeout).validate()
 
     def on_summary(self) -> None:
-        """Once a second: the fail-safe counters on /diagnostics."""
+        """Once a second: the fail-safe counters on /diagnostics.
+
+        Real time: a second in which fewer than 99 % of the due ticks were answered (the
+        controller or this loop behind) is a WARN saying so (``LoopHealth``).
+        """
+        window = self.loop.window(time.monotonic()) if self.started and (
+            self.mode is Mode.REALTIME) else None
+        if window is not None and not window.met:
+            self.get_logger().warning(window.text())
+            self.diagnostics.publish(diagnostics.WARN, window.text(), self.counters())
+            return
         self.diagnostics.publish(
             diagnostics.WARN if self.deadman else diagnostics.OK,
             'dead-man: valve at 0 V' if self.deadman else 'running', self.counters())
@@ -278,6 +291,9 @@ class PlantSimNode(RangedParameters, Node):
         if self.mode is Mode.LOCKSTEP:
             out['re-sent ticks [-]'] = self.resend.count
             out['duplicate answers [-]'] = self.duplicates
+        else:
+            out['unanswered ticks [-]'] = self.loop.unanswered
+            out['periods without a tick [-]'] = self.loop.missed
         return out
 
     def on_command(self, msg: ValveCommand) -> None:
@@ -299,6 +315,7 @@ class PlantSimNode(RangedParameters, Node):
                 self.counters())
             voltage = 0.0
         if self.mode is Mode.REALTIME:
+            self.loop.command(to_ns(msg.header.stamp))
             return  # on_realtime_tick applies what the guard lets through
         if not self.started or self.done or to_ns(msg.header.stamp) != self.tick * self.period_ns:
             self.out_of_turn += 1
@@ -339,6 +356,7 @@ class PlantSimNode(RangedParameters, Node):
         elapsed = self.period if self.last_tick_wall is None else now - self.last_tick_wall
         self.last_tick_wall = now
         self.max_tick_gap = max(self.max_tick_gap, elapsed)
+        self.loop.interval(elapsed)
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
         was = self.guard.deadman
         # Set before the reports below, so that they carry this tick's voltage.
@@ -360,6 +378,7 @@ class PlantSimNode(RangedParameters, Node):
         self.tick += 1
         stamp_ns = self.get_clock().now().nanoseconds
         self.announce_start(stamp_ns)
+        self.loop.sample_sent(stamp_ns)
         self.publish_samples(stamp_ns)
         # sim.duration is wall time here, from the first sample's stamp (run_start) on: the
         # tick rate under load must not stretch the run.

@@ -28,13 +28,14 @@ register further laws. The node knows no law: it calls the ``ControlLaw`` contra
 Fail-safes (``supervisor.*``, rules in ``vdc_controller.supervisor``): a NaN or infinite
 input is rejected and counted and its period commands 0 V; when the encoder or pressures
 have been silent for ``supervisor.stale_timeout`` on the node's clock (checked every
-``supervisor.check_period``) the node commands 0 V until both are fresh again, then resumes
-the law without a bump; angles and pressures outside their soft limits are flagged. Each
-status carries the fault bits; fault transitions and counters go to ``/diagnostics``, and
-to the log at most a line a second per kind (``vdc_common.throttle``), naming how many
-events the line stands for. Parameter changes at run time (gains, limits) are validated as
-at start-up; ``law``, ``plugins``, ``bsi_placement``, ``mode`` and ``control_period`` are
-read-only.
+``supervisor.check_period`` while an input can turn stale) the node commands 0 V once and
+answers every sample with 0 V until both are fresh again, then resumes the law without a
+bump (without samples the plant's or the bridge's dead-man holds 0 V); angles and
+pressures outside their soft limits are flagged. Each status carries the fault bits; fault
+transitions and counters go to ``/diagnostics``, and to the log at most a line a second
+per kind (``vdc_common.throttle``), naming how many events the line stands for.
+Parameter changes at run time (gains, limits) are validated as at start-up; ``law``,
+``plugins``, ``bsi_placement``, ``mode`` and ``control_period`` are read-only.
 
 Run: ``ros2 run vdc_controller vdc_controller --ros-args --params-file config/controller.yaml
 --params-file config/common.yaml -p law:=vdc_bsi``. common.yaml goes after the node's own
@@ -164,6 +165,8 @@ class ControllerNode(RangedParameters, Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.watchdog = self.create_timer(self.supervisor.config.check_period, self.on_watchdog,
                                           clock=self.steady)
+        self.watchdog.cancel()  # until the first encoder or pressure message
+        self.last_check = NAN  # [s] the node's clock at the last check
         self.create_timer(1.0, self.on_summary, clock=self.steady)
         validate_changes(self, self.values, self.apply_parameters)
         variant = f' ({self.variant})' if self.variant else ''
@@ -202,9 +205,12 @@ class ControllerNode(RangedParameters, Node):
         supervisor = presets.supervisor_config(values)
         self.controller.retune(self.spec.configure(values))
         if supervisor.check_period != self.supervisor.config.check_period:
+            idle = self.watchdog.is_canceled()
             self.destroy_timer(self.watchdog)
             self.watchdog = self.create_timer(supervisor.check_period, self.on_watchdog,
                                               clock=self.steady)
+            if idle:
+                self.watchdog.cancel()
         self.supervisor.config = supervisor
 
     # --------------------------------------------------------------- callbacks
@@ -225,6 +231,8 @@ class ControllerNode(RangedParameters, Node):
                 self.command_pub.publish(last)
             return
         valid = self.supervisor.accept('encoder', (msg.angle,), self.now())
+        if valid:
+            self.rearm_watchdog()
         if self.mode == Mode.LOCKSTEP:
             self.encoders[to_ns(msg.header.stamp)] = msg
             self.try_lockstep(received)
@@ -270,6 +278,8 @@ class ControllerNode(RangedParameters, Node):
             return  # a re-sent tick: answered already
         valid = self.supervisor.accept(
             'pressures', (msg.supply, msg.chamber_a, msg.chamber_b), self.now())
+        if valid:
+            self.rearm_watchdog()
         if self.mode == Mode.LOCKSTEP:
             self.pressures[to_ns(msg.header.stamp)] = msg
             self.try_lockstep(time.monotonic())
@@ -290,10 +300,32 @@ class ControllerNode(RangedParameters, Node):
             self.latest_reference = msg
             self.answer_waiting()
 
+    def rearm_watchdog(self) -> None:
+        """An encoder or pressure message came: check its age again (``on_watchdog``).
+
+        After the stale state, the check runs at once, so that the sample that ends it is
+        answered by the law and not by 0 V.
+        """
+        if not self.watchdog.is_canceled():
+            return
+        self.watchdog.reset()
+        if self.supervisor.stale:
+            self.on_watchdog()
+
     def on_watchdog(self) -> None:
-        """Every check period: 0 V while the encoder or the pressures are stale."""
+        """Every check period while an input can turn stale: 0 V once it is.
+
+        The 0 V command and its status go out when an input turns stale (or another one
+        does); from then on each sample that comes is answered with 0 V (``answer``), and
+        without samples the plant's or bridge's dead-man holds the valve at 0 V. Nothing is
+        published per check: a controller left without inputs costs no CPU. The check
+        stops once no input can turn stale (none came yet, or all are stale: ``watching``)
+        and, in lock-step, while the simulation stands (its clock did not move since the
+        last check); the next message starts it again (``rearm_watchdog``).
+        """
         was = self.supervisor.stale
-        flags = self.supervisor.stale_faults(self.now())
+        now = self.now()
+        flags = self.supervisor.stale_faults(now)
         if flags and not was:
             names = ', '.join(f.name.lower() for f in (Fault.STALE_ENCODER,
                                                        Fault.STALE_PRESSURES) if f & flags)
@@ -307,8 +339,12 @@ class ControllerNode(RangedParameters, Node):
             if self.stale_log.held == 0:  # its stale line was logged: so is the recovery
                 self.get_logger().info(text)
             self.diagnostics.publish(diagnostics.OK, text, self.counters(flags))
-        if flags:
+        if flags and flags != was:
             self.hold(self.get_clock().now().to_msg(), flags)
+        paused = self.mode == Mode.LOCKSTEP and now == self.last_check
+        self.last_check = now
+        if paused or not self.supervisor.watching:
+            self.watchdog.cancel()
 
     def on_summary(self) -> None:
         """Once a second: the fault counters on /diagnostics."""

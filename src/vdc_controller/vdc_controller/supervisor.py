@@ -149,6 +149,16 @@ class InputSupervisor:
         """The STALE_* bits of the last ``stale_faults`` check."""
         return self._stale
 
+    @property
+    def watching(self) -> bool:
+        """A watched channel has delivered and was fresh at the last check.
+
+        Only such a channel can turn stale; while none is (nothing came yet, or all went
+        stale), a check finds nothing new until a message comes.
+        """
+        return any(self._last[c] is not None and not self._stale & STALE_BITS[c]
+                   for c in WATCHED)
+
     def release(self, now: float) -> bool:
         """The law runs at ``now``; True if the controller must ``resume()`` first."""
         last, self._last_run = self._last_run, now

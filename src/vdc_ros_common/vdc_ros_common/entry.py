@@ -12,7 +12,8 @@ exit -2 and a KeyboardInterrupt traceback. Both are reports of a fault where the
 If one came, the node is stopped before it ran: one line says so and the exit code is 0,
 as for a signal while the node is being built (``node_main.run_nodes``). After the
 import the same handler raises KeyboardInterrupt, as Ctrl-C does, until ``run_nodes``
-installs its own (``node_main.ShutdownSignals``).
+installs its own (``node_main.ShutdownSignals``). Each node also asks for SIGTERM when its
+parent exits (``die_with_parent``), so that a supervisor that dies does not leave it behind.
 
 Each console script of a node package names one of the functions below (its
 ``setup.py``), so the executables of the graph are listed here in one place. This module
@@ -30,6 +31,7 @@ from types import FrameType
 
 #: The signals that stop a node (a terminal's Ctrl-C, ``ros2 launch``, ``kill``).
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+_PR_SET_PDEATHSIG = 1
 
 
 class ImportHold:
@@ -48,6 +50,23 @@ class ImportHold:
         raise KeyboardInterrupt
 
 
+def die_with_parent(signum: int = signal.SIGTERM) -> bool:
+    """Have the kernel send ``signum`` to this process when its parent exits (Linux).
+
+    ``prctl(PR_SET_PDEATHSIG)``: ``ros2 launch`` ends on a SIGTERM of its own (systemd's or
+    a container runtime's stop, a ``kill``) without passing it on, and the nodes it
+    started were left running with no parent, the recorder's bag never finalised. With
+    this, each node gets SIGTERM when its parent goes, however it goes (SIGKILL included),
+    and stops as on any SIGTERM. Returns False where it is not available.
+    """
+    if not sys.platform.startswith('linux'):
+        return False
+    import ctypes
+
+    libc = ctypes.CDLL(None, use_errno=True)
+    return libc.prctl(_PR_SET_PDEATHSIG, int(signum), 0, 0, 0) == 0
+
+
 def held_main(module: str, attr: str = 'main') -> int:
     """Import ``module`` with SIGINT and SIGTERM held, then return ``module.attr()``.
 
@@ -62,6 +81,7 @@ def held_main(module: str, attr: str = 'main') -> int:
     hold = ImportHold()
     for signum in SIGNALS:
         signal.signal(signum, hold)
+    die_with_parent()
     main = getattr(importlib.import_module(module), attr)
     hold.importing = False
     if hold.held:
@@ -70,9 +90,30 @@ def held_main(module: str, attr: str = 'main') -> int:
               'stopped before the node ran', file=sys.stderr, flush=True)
         return 0
     try:
-        return int(main())
+        code = int(main())
     except KeyboardInterrupt:  # before run_nodes installed its handlers: a stop, no fault
-        return 0
+        code = 0
+    return exit_now(code)
+
+
+def exit_now(code: int) -> int:
+    """End the process with ``code`` once the node's own teardown is done.
+
+    The node has closed (its bag finalised, the valve at 0 V) and rclpy has shut down;
+    what the interpreter would still do is tear its modules down and collect their
+    objects, 0.1-0.2 s of CPU for a node's imports here, which under a load that keeps the
+    cores busy stretched a stop past 1 s. The ``atexit`` functions run, the standard
+    streams are flushed, and the process ends (``os._exit``).
+    """
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code & 0xFF)
 
 
 def node_entry(module: str, command: str) -> Callable[[], int]:

@@ -53,10 +53,23 @@ What it does not do, and where that matters:
 Shutdown is rclpy's: the context's shutdown (Ctrl-C, ``rclpy.try_shutdown``) wakes the
 wait and ends ``spin`` with ``ExternalShutdownException``; ``shutdown()`` ends it with
 ``ShutdownException`` (caught by ``spin``).
+
+**A stop that needs no other thread** (``stop_requested``, SCHED_FIFO). rclpy's signal
+handler hands the context's shutdown to a thread of its own; in a process at SCHED_FIFO
+that thread has the loop's priority and CPU, and a loop that never sleeps (a tick longer
+than its period, the spin before a timer) keeps it from ever running: Ctrl-C and SIGTERM
+then did nothing until ``ros2 launch`` sent SIGKILL. So the spin also asks
+``stop_requested`` (``node_main`` passes "a signal was received", which Python's handler
+counts in the main thread, between two bytecodes of the loop itself) before and after
+every wait, and no wait lasts longer than ``MAX_WAIT_NS`` (0.1 s): the main thread looks
+at the flag by itself. And a wakeup that will not sleep (a poll, or a timer already due)
+first yields the CPU (``sched_yield``) to the threads of its priority: the DDS receive
+threads that take the valve commands and the acknowledgements, and rclpy's signal thread.
 """
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections.abc import Callable
@@ -82,6 +95,9 @@ _NS_PER_S = 1_000_000_000
 EVENT_PERIOD = 0.1
 #: The longest run of intra-process deliveries between two polls of the wait set [s].
 LOCAL_BUDGET = 1e-3
+#: The longest single wait with ``stop_requested`` [ns]: the spin looks at it (a signal the
+#: main thread's handler counted) at least this often, even when nothing wakes the wait.
+MAX_WAIT_NS = 100_000_000
 
 
 class _Entities:
@@ -181,7 +197,8 @@ class LeanExecutor(Executor):
 
     def __init__(self, *, context: Context | None = None,
                  event_period: float = EVENT_PERIOD, spin_margin: float = 0.0,
-                 intra_process: bool = False) -> None:
+                 intra_process: bool = False,
+                 stop_requested: Callable[[], bool] | None = None) -> None:
         """Build the executor.
 
         Args:
@@ -192,8 +209,12 @@ class LeanExecutor(Executor):
                 zero-timeout polls take over [s]; 0: the wait lasts until the timer.
             intra_process: deliver messages between its nodes by direct call
                 (``vdc_ros_common.intra_process``).
+            stop_requested: asked before and after every wait; True ends the spin as the
+                context's shutdown does (``ExternalShutdownException``). For a stop that
+                must not depend on another thread running (``MAX_WAIT``).
         """
         super().__init__(context=context)
+        self.stop_requested = stop_requested
         self.event_period = event_period
         self.intra_process = intra_process
         self._local = LocalQueue()
@@ -216,11 +237,17 @@ class LeanExecutor(Executor):
         self.spins = 0
         #: Callbacks called from the intra-process queue (part of ``callbacks``) [-].
         self.local_calls = 0
+        #: Yield the CPU (``sched_yield``) before a wait that cannot sleep because a timer
+        #: is already due; ``node_main`` sets it for a process at SCHED_FIFO.
+        self.yield_when_behind = False
 
     def spin(self) -> None:
         """Run callbacks until the context shuts down or ``shutdown()`` is called."""
+        stop = self.stop_requested
         try:
             while self._context.ok() and not self._is_shutdown:
+                if stop is not None and stop():
+                    raise ExternalShutdownException()
                 self.spin_once()
         except ShutdownException:
             pass
@@ -366,6 +393,12 @@ class LeanExecutor(Executor):
             timeout_ns = 0
         elif self.spin_margin_ns:
             timeout_ns = self._spin_to_timer(entities.timers, timeout_ns)
+        if self.stop_requested is not None and not 0 <= timeout_ns <= MAX_WAIT_NS:
+            timeout_ns = MAX_WAIT_NS  # a stop comes in with no thread to wake the wait
+        if timeout_ns == 0 or self._behind(entities.timers):
+            # No sleep in this wakeup: threads of the same SCHED_FIFO priority (the DDS
+            # receive threads, rclpy's signal thread) get the CPU now, not never.
+            os.sched_yield()
         ws.wait(timeout_ns)
         self._raise_if_stopped()
         self.wakeups += 1
@@ -425,6 +458,20 @@ class LeanExecutor(Executor):
             raise ShutdownException()
         if not self._context.ok():
             raise ExternalShutdownException()
+        stop = self.stop_requested
+        if stop is not None and stop():
+            raise ExternalShutdownException()
+
+    def _behind(self, timers: list[Any]) -> bool:
+        """A wall-clock timer is already due: the wait returns at once (the loop is late).
+
+        Only looked at under SCHED_FIFO (``yield_when_behind``), where a thread that never
+        sleeps keeps every thread of its priority on its CPU from running.
+        """
+        if not self.yield_when_behind:
+            return False
+        due = wall_timer_due_ns(timers)
+        return due is not None and due <= 0
 
     def _spin_to_timer(self, timers: list[Any], timeout_ns: int) -> int:
         """The wait's timeout with ``spin_margin``: end it early, or poll up to the timer.

@@ -73,6 +73,16 @@ class ShutdownSignals:
         del signum, frame
         self.received += 1
 
+    def stop_requested(self) -> bool:
+        """A signal was received: the spin ends (``LeanExecutor.stop_requested``).
+
+        Python runs ``handle`` in the main thread, between two bytecodes: in the spinning
+        thread itself. rclpy's handler shuts the context down from a thread of its own,
+        which at SCHED_FIFO shares the loop's priority and CPU and may not run while the
+        loop never sleeps; this flag does not wait for it.
+        """
+        return self.received > 0
+
     def ignore(self) -> None:
         """Shutdown has begun: ignore SIGINT and SIGTERM from here to the process's end."""
         from rclpy.signals import uninstall_signal_handlers
@@ -196,7 +206,9 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
             if signals.received:  # (an executor built on a shut-down context fails)
                 return 0
             kind = config.executor
-            executor = make_executor(kind, config.spin_margin, config.intra_process)
+            executor = make_executor(kind, config.spin_margin, config.intra_process,
+                                     stop_requested=signals.stop_requested,
+                                     fifo=config.priority > 0)
             for node in nodes:
                 executor.add_node(node)
         except Exception:
@@ -208,7 +220,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], args: Sequence[str] | Non
         if signals.received:
             return 0
         try:
-            spin(executor, kind)
+            spin(executor, kind, signals.stop_requested)
         except Exception:
             # SIGTERM's handler shuts the context down; a wait set being built at that
             # moment raises RCLError ('context is not valid') instead of
@@ -257,11 +269,13 @@ def arm_teardown_watchdog(name: str, code: int) -> exit_watchdog.ExitWatchdog | 
         f'node closed (known Fast DDS / rclpy hang); exiting with code {code}; errno')
 
 
-def make_executor(kind: str, spin_margin: float = 0.0, intra_process: bool = False
+def make_executor(kind: str, spin_margin: float = 0.0, intra_process: bool = False,
+                  stop_requested: Callable[[], bool] | None = None, fifo: bool = False
                   ) -> Executor:
     """An executor of one of ``vdc_common.realtime.EXECUTORS``.
 
-    ``spin_margin`` and ``intra_process`` are the lean executor's (``LeanExecutor``).
+    ``spin_margin``, ``intra_process``, ``stop_requested`` and ``fifo`` (yield the CPU
+    before a wait that cannot sleep) are the lean executor's (``LeanExecutor``).
     """
     if kind == 'events':
         from rclpy.experimental import EventsExecutor
@@ -270,22 +284,29 @@ def make_executor(kind: str, spin_margin: float = 0.0, intra_process: bool = Fal
     if kind == 'lean':
         from vdc_ros_common.lean_executor import LeanExecutor
 
-        return LeanExecutor(spin_margin=spin_margin, intra_process=intra_process)
+        lean = LeanExecutor(spin_margin=spin_margin, intra_process=intra_process,
+                            stop_requested=stop_requested)
+        lean.yield_when_behind = fifo
+        return lean
     return SingleThreadedExecutor()
 
 
-def spin(executor: Executor, kind: str) -> None:
-    """Spin until the context shuts down.
+def spin(executor: Executor, kind: str,
+         stop_requested: Callable[[], bool] | None = None) -> None:
+    """Spin until the context shuts down, or ``stop_requested()`` (checked every 0.1 s).
 
-    The EventsExecutor is driven by ``spin_once`` in a loop: its own ``spin()`` in rclpy
-    7.1.5 ran a timer once and then never again, nor returned on shutdown (measured here);
-    ``spin_once`` runs every ready callback and returns, and the context's shutdown wakes
-    it (``EventsExecutor`` registers ``wake`` on the context).
+    The lean executor asks ``stop_requested`` itself. The others are driven by
+    ``spin_once`` in a loop, so that a signal counted in the main thread ends the spin even
+    when rclpy's own signal thread cannot run (``ShutdownSignals``). The EventsExecutor
+    needs that loop anyway: its own ``spin()`` in rclpy 7.1.5 ran a timer once and then
+    never again, nor returned on shutdown (measured here); ``spin_once`` runs every ready
+    callback and returns, and the context's shutdown wakes it (``EventsExecutor``
+    registers ``wake`` on the context).
     """
-    if kind != 'events':
+    if kind == 'lean' or (kind != 'events' and stop_requested is None):
         executor.spin()
         return
-    while rclpy.ok():
+    while rclpy.ok() and not (stop_requested is not None and stop_requested()):
         executor.spin_once(timeout_sec=0.1)
 
 
