@@ -28,7 +28,10 @@ declared through ``vdc_ros_common.params.declare_common``):
   dead-man). ``run_start`` announces the first sample's stamp.
   ``sim.duration`` is wall time from the first sample (a loaded machine delivers fewer
   ticks in it, not a longer run). The dead-man's log line is throttled to one a second,
-  naming how many it stands for; /diagnostics reports every event.
+  naming how many it stands for; /diagnostics reports every event. The plant counts the
+  ticks whose sample no command answered before the next tick, and the periods it missed
+  itself (``vdc_common.loop_health``): once more than 1 % of a second's ticks are lost, a
+  WARN on /diagnostics says so at once, and each summary of a second below 99 % again.
 
 Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.ZERO``): a command that
 is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is rejected, counted and replaced
@@ -87,6 +90,7 @@ from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 #: fault harness too).
 INITIAL_ANGLE = 0.20943951
 LOG_THROTTLE = 1.0  # [s] at most one dead-man line a second (/diagnostics gets each one)
+LOOP_WINDOW = 1.0  # [s] real time: the window of the ticks-answered count (the summary's)
 SIM_DEFAULTS = {
     'sim.duration': 120.0,
     'sim.initial_angle': INITIAL_ANGLE,
@@ -190,7 +194,8 @@ class PlantSimNode(RangedParameters, Node):
         self.graph_view = NodeGraph(self, own, {topics.VALVE_COMMAND: self.command_sub})
         self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
         self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360')
-        self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(LOOP_WINDOW, self.on_summary,
+                          clock=RosClock(clock_type=ClockType.STEADY_TIME))
         validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(
             f'{self.mode} plant, T = {self.period * 1e3:g} ms, '
@@ -275,7 +280,6 @@ class PlantSimNode(RangedParameters, Node):
         window = self.loop.window(time.monotonic()) if self.started and (
             self.mode is Mode.REALTIME) else None
         if window is not None and not window.met:
-            self.get_logger().warning(window.text())
             self.diagnostics.publish(diagnostics.WARN, window.text(), self.counters())
             return
         self.diagnostics.publish(
@@ -380,6 +384,10 @@ class PlantSimNode(RangedParameters, Node):
         self.announce_start(stamp_ns)
         self.loop.sample_sent(stamp_ns)
         self.publish_samples(stamp_ns)
+        behind = self.loop.check(now, LOOP_WINDOW)
+        if behind is not None:  # said now, not at the end of the second
+            self.get_logger().warning(behind.text())
+            self.diagnostics.publish(diagnostics.WARN, behind.text(), self.counters())
         # sim.duration is wall time here, from the first sample's stamp (run_start) on: the
         # tick rate under load must not stretch the run.
         if self.run_start_ns is None:

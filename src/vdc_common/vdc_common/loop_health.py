@@ -11,8 +11,9 @@ stamp) before it sends the next one. ``LoopHealth`` counts, from what the caller
 * per window (``window``, e.g. once a second): the same counts since the previous window,
   and whether the loop met ``goal`` (answered / due).
 
-The caller reports a window that misses the goal (``vdc_ros_common.diagnostics``), so that a
-loop that falls behind says so within one window instead of only running slower.
+The caller reports a window that misses the goal (``vdc_ros_common.diagnostics``), and
+``check``, asked every tick, says as soon as a window can no longer meet it: a loop that
+falls behind says so within a few ticks instead of only running slower.
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ class LoopHealth:
         self._awaiting: int | None = None
         self._answered_now = False
         self._last: tuple[float, int, int, int] | None = None  # window start: t, due, ok, missed
+        self._reported = False  # ``check`` found the goal out of reach in this window
 
     @property
     def due(self) -> int:
@@ -100,6 +102,25 @@ class LoopHealth:
         self.answered += 1
         return True
 
+    def check(self, now: float, length: float = 1.0) -> Window | None:
+        """Per tick: the window so far, the first time in it that the goal is out of reach.
+
+        That is once more than ``1 - goal`` of a whole window's ticks (``length`` / T) went
+        unanswered: the caller reports it then, within a few ticks of the loop falling
+        behind, instead of at the window's end. None otherwise (and before ``window``
+        started one).
+        """
+        last = self._last
+        if last is None or self._reported:
+            return None
+        t0, due0, ok0, missed0 = last
+        open_tick = int(self._awaiting is not None and not self._answered_now)
+        due = self.due - due0 - open_tick
+        if due - (self.answered - ok0) <= (1.0 - self.goal) * length / self.period:
+            return None
+        self._reported = True
+        return Window(now - t0, due, self.answered - ok0, self.missed - missed0, self.goal)
+
     def window(self, now: float) -> Window | None:
         """The counts since the previous call (None on the first call, which starts one)."""
         last, self._last = self._last, (now, self.due, self.answered, self.missed)
@@ -110,5 +131,6 @@ class LoopHealth:
         open_tick = int(self._awaiting is not None and not self._answered_now)
         due = self.due - due0 - open_tick
         self._last = (now, self.due - open_tick, self.answered, self.missed)
+        self._reported = False
         return Window(now - t0, max(0, due), self.answered - ok0, self.missed - missed0,
                       self.goal)
