@@ -8,7 +8,9 @@ offline loop does) and stamped i T. The lookahead (default 1) saves the controll
 waiting; ``duration`` (set to the plant's) stops it at the run's last tick, so a run records
 exactly one reference per tick. A repeated /clock (the plant re-sends an unanswered tick,
 ``vdc_common.start_gate.Resend``) publishes the same references of that tick again.
-Real-time: a wall-clock timer publishes the reference for the current time.
+Real-time: a wall-clock timer publishes the reference for the current time, while a node
+subscribes to ``reference`` (checked every ``SUBSCRIBER_CHECK``): with nobody to feed the
+node sleeps instead of publishing 1000 messages a second.
 
 Limits (``limits.*``, ``trajectory_gen.limits``): at start-up the profile is sampled over
 ``duration`` (or ``check_horizon`` when unbounded) and refused, with its peak, if it leaves
@@ -96,6 +98,9 @@ def profile_defaults() -> dict[str, Any]:
     return out
 
 
+#: Real time: how often the node looks whether ``reference`` has a subscriber [s].
+SUBSCRIBER_CHECK = 0.05
+
 class TrajectoryNode(RangedParameters, Node):
     """Reference publisher."""
 
@@ -135,7 +140,11 @@ class TrajectoryNode(RangedParameters, Node):
             self.gate_timer = self.create_timer(
                 0.02, self.on_gate, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         else:
-            self.create_timer(self.period, self.on_timer)
+            self.timer = self.create_timer(self.period, self.on_timer)
+            self.timer.cancel()  # until ``reference`` has a subscriber (on_subscribers)
+            self.create_timer(SUBSCRIBER_CHECK, self.on_subscribers,
+                              clock=RosClock(clock_type=ClockType.STEADY_TIME))
+            self.on_subscribers()
         self.diagnostics = diagnostics.Diagnostics(self)
         self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.reported_clipped = 0
@@ -177,6 +186,14 @@ class TrajectoryNode(RangedParameters, Node):
             self.destroy_timer(self.gate_timer)
             self.gate_timer = None
         self.create_subscription(Clock, '/clock', self.on_clock, topics.DATA_QOS)
+
+    def on_subscribers(self) -> None:
+        """Real-time: publish while ``reference`` has a subscriber, sleep while it has none."""
+        wanted = self.pub.get_subscription_count() > 0
+        if wanted and self.timer.is_canceled():
+            self.timer.reset()
+        elif not wanted and not self.timer.is_canceled():
+            self.timer.cancel()
 
     def on_summary(self) -> None:
         """Once a second: clipped samples on /diagnostics (WARN while the count grows)."""

@@ -96,6 +96,10 @@ RANGES = {'discovery_period': POSITIVE,
 REPORT = 'recording_report.yaml'
 #: How often the recorder takes what its readers hold [s].
 POLL_PERIOD = 0.005
+#: The longest poll period: after each poll that found nothing the period doubles up to
+#: this, and the first message brings it back to ``POLL_PERIOD`` (an idle recorder
+#: sleeps; its readers hold ``HISTORY_DEPTH`` meanwhile) [s].
+POLL_PERIOD_IDLE = 0.1
 #: Messages per topic the recorder's readers hold before the oldest is dropped: 10 s of a
 #: 1 kHz topic. A recorder starved of CPU by other work lagged 1.4 s behind the run here
 #: (about 1400 samples), which a history of 1000 did not survive.
@@ -206,7 +210,7 @@ class RecorderNode(RangedParameters, Node):
         self.readers = rclpy.create_node(f'{self.get_name()}_readers',
                                          namespace=self.get_namespace(), context=self.context)
         self.takers: list[tuple[Any, Any]] = []
-        self.create_timer(POLL_PERIOD, self.poll, clock=steady)
+        self.poll_timer = self.create_timer(POLL_PERIOD, self.poll, clock=steady)
         self.create_timer(period, self.discover, clock=steady)
         self.create_timer(flush, self.flush, clock=steady)
         self.create_timer(1.0, self.on_summary, clock=steady)
@@ -300,13 +304,20 @@ class RecorderNode(RangedParameters, Node):
         this call, and the clock's own resolution for them is the poll period anyway.
         """
         now = self.get_clock().now().nanoseconds
+        took = False
         for sub, write in self.takers:
             with sub.handle:
                 while True:
                     taken = sub.handle.take_message(sub.msg_type, True)
                     if taken is None:
                         break
+                    took = True
                     write(taken[0], now)
+        period = self.poll_timer.timer_period_ns
+        wanted = (int(POLL_PERIOD * 1e9) if took else
+                  min(2 * period, int(POLL_PERIOD_IDLE * 1e9)))
+        if wanted != period:
+            self.poll_timer.timer_period_ns = wanted
 
     def flush(self) -> None:
         """Close the open MCAP chunk and flush it to disk (bounds what a SIGKILL loses).

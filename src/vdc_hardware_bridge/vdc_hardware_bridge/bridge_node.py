@@ -22,7 +22,7 @@ expect; a lifecycle manager sets it false and drives the transitions.
 
 Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.FORGET``): the
 dead-man sends 0 V when no valid command is ``safety.command_timeout`` old (checked every
-2 ms); invalid commands are rejected and counted; an over-pressure or an angle outside the
+2 ms while samples flow in real time); invalid commands are rejected and counted; an over-pressure or an angle outside the
 soft limits latches a fault (0 V) until ``~/clear_fault`` (std_srvs/Trigger) succeeds;
 while only the angle latch is set, commands turning the shaft back toward the range pass,
 clipped to ``safety.recovery_voltage``, and ``~/clear_fault`` succeeds once the angle is
@@ -220,7 +220,9 @@ class BridgeNode(RangedParameters, LifecycleNode):
                                                    stamp=self.stamp)
         self.create_service(Trigger, '~/clear_fault', self.on_clear_fault)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(DEADMAN_CHECK, self.on_deadman_check, clock=steady)
+        self.deadman_timer = self.create_timer(DEADMAN_CHECK, self.on_deadman_check,
+                                               clock=steady)
+        self.deadman_timer.cancel()  # while samples flow in real time (arm_deadman_check)
         self.create_timer(0.1, self.on_status, clock=steady)
         self.create_timer(0.1, self.on_link_check, clock=steady)
         self.create_timer(1.0, self.on_summary, clock=steady)
@@ -438,8 +440,21 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.get_logger().info(text)
         self.diagnostics.publish(diagnostics.OK, text, self.counters())
 
+    def arm_deadman_check(self) -> None:
+        """Run the 2 ms dead-man check only while it can matter: real time, samples flowing.
+
+        Without a target (none yet, or silent for ``sample_timeout``) there is no valve to
+        hold and the node sleeps; the target's own dead-man holds its valve meanwhile.
+        """
+        needed = self.mode is Mode.REALTIME and self.sock is not None and self.flowing
+        if needed and self.deadman_timer.is_canceled():
+            self.deadman_timer.reset()
+        elif not needed and not self.deadman_timer.is_canceled():
+            self.deadman_timer.cancel()
+
     def on_link_check(self) -> None:
         """10 Hz: no sample for ``sample_timeout`` while the link is open is an ERROR."""
+        self.arm_deadman_check()
         opened, last = self.link_opened, self.last_rx
         if opened is None or self.silent:
             return
