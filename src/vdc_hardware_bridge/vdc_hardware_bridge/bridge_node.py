@@ -22,7 +22,7 @@ expect; a lifecycle manager sets it false and drives the transitions.
 
 Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.FORGET``): the
 dead-man sends 0 V when no valid command is ``safety.command_timeout`` old (checked every
-2 ms while samples flow in real time); invalid commands are rejected and counted; an over-pressure or an angle outside the
+2 ms); invalid commands are rejected and counted; an over-pressure or an angle outside the
 soft limits latches a fault (0 V) until ``~/clear_fault`` (std_srvs/Trigger) succeeds;
 while only the angle latch is set, commands turning the shaft back toward the range pass,
 clipped to ``safety.recovery_voltage``, and ``~/clear_fault`` succeeds once the angle is
@@ -32,7 +32,8 @@ restart) is reported and followed without restarting the node. No sample for
 ``sample_timeout`` while configured (no rig, wrong port, link lost) is an ERROR in the log
 and on ``/diagnostics`` until samples flow. Dead-man lines are throttled to one a second
 (the count of those left out in the next); every event still goes to ``/diagnostics``.
-``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
+``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it. The 2 ms check runs while
+samples flow in real time: without a target the node sleeps.
 
 Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.yaml``,
 declared through ``vdc_ros_common.params.declare_common``; in front of the rig the bridge
