@@ -16,6 +16,7 @@ Every wait is on a condition (a log line, a message, a process gone).
 """
 
 import os
+import re
 import signal
 import time
 from pathlib import Path
@@ -25,7 +26,6 @@ import pytest
 if not os.environ.get('CI'):
     pytest.importorskip('rclpy', reason='needs ROS 2: run through make test')
 
-from vdc_bags import bagio  # noqa: E402
 from vdc_testing.launch_run import LOOP_STARTED, RealtimeLaunch, session_pids  # noqa: E402
 from vdc_testing.load import BackgroundLoad  # noqa: E402
 from vdc_testing.probe_node import Probe, status_values  # noqa: E402
@@ -58,18 +58,14 @@ def load():
 
 
 def started(tmp: Path, duration: float) -> RealtimeLaunch:
-    """The launch, its loop running and the recorder writing its samples."""
+    """The launch, its loop running and the recorder recording the run."""
     run = RealtimeLaunch(ROOT, tmp, duration=duration)
     run.start()
     assert run.wait_for(LOOP_STARTED, START_TIMEOUT), run.text()[-4000:]
-    deadline = time.monotonic() + START_TIMEOUT
-    while time.monotonic() < deadline:  # the bag holds samples: the recorder flushed
-        files = sorted(run.bag_dir.glob('*.mcap'))
-        if files and bagio.topic_counts(files[0]).get('/encoder', 0) > 0:
-            return run
-        assert run.proc is not None and run.proc.poll() is None, run.text()[-4000:]
-        time.sleep(0.1)
-    raise AssertionError('no encoder sample in the bag:\n' + run.text()[-4000:])
+    assert run.wait_for(r'\[recorder\]: run started at stamp', START_TIMEOUT), (
+        run.text()[-4000:])
+    assert run.proc is not None and run.proc.poll() is None, run.text()[-4000:]
+    return run
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
@@ -95,8 +91,11 @@ def test_a_controller_that_stops_answering_is_reported_and_the_valve_held(tmp_pa
     probe = Probe(watch=('diagnostics',))
     run = started(tmp_path, duration=120.0)
     try:
-        controller = next(pid for pid in session_pids(run.proc.pid)
-                          if Path(f'/proc/{pid}/comm').read_text().strip() == 'vdc_controller')
+        found = re.search(r'\[vdc_controller-\d+\]: process started with pid \[(\d+)\]',
+                          run.text())
+        assert found is not None, run.text()[-4000:]
+        controller = int(found.group(1))
+        assert controller in session_pids(run.proc.pid), run.text()[-4000:]
         t_stop, wall_stop = time.monotonic(), time.time()
         os.kill(controller, signal.SIGSTOP)
         behind = probe.diagnostic(t_stop, 'hydraulic_plant_sim', 'loop behind', 30.0)

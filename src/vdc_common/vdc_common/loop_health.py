@@ -49,9 +49,9 @@ class Window:
 
     def text(self) -> str:
         """One line for the log and /diagnostics."""
-        return (f'loop behind: {self.answered} of {self.due} ticks answered in the last '
-                f'{self.seconds:.1f} s ({self.missed} periods without a tick, goal '
-                f'{self.goal:.0%})')
+        return (f'loop behind: {self.answered} of {self.due} due ticks answered since the '
+                f'last summary, {self.seconds:.1f} s ago ({self.missed} periods without a '
+                f'tick: this loop late; goal {self.goal:.0%})')
 
 
 class LoopHealth:
