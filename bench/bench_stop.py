@@ -3,8 +3,10 @@
 What a user types, ten times per signal: ``ros2 launch vdc_bringup thesis_experiment.launch.py
 law:=vdc_adaptive mode:=realtime duration:=5.0 realtime:=true bag:=...`` (with
 ``robot_state_publisher:=false`` where that package is missing), with both cores kept busy
-by ``vdc_testing.load``. ``--into`` seconds after the plant's loop started, one signal goes to
-the ``ros2 launch`` process alone; the row counts the runs whose every process (the
+by ``vdc_testing.load``. ``--into`` seconds after the plant's loop started, one signal goes
+out: ``INT`` to the launch's process group, as a terminal's Ctrl-C sends it; ``TERM`` (and
+``INT-launch``) to the ``ros2 launch`` process alone, as systemd, a container runtime or
+``kill`` send it. The row counts the runs whose every process (the
 launch's session) was gone within 1 s, the slowest stop, the runs where ``ros2 launch``
 had to escalate to SIGTERM or SIGKILL, and the bags ``mcap doctor`` passes. Per run it also
 prints what the bag says about the loop: the plant's ticks and unanswered ticks and
@@ -62,15 +64,21 @@ def plant_summary(bag: Path) -> dict[str, float]:
     return values
 
 
-def run_once(tmp: Path, signum: int, into: float, env: dict[str, str]) -> dict[str, object]:
+#: What each row sends: (signal, to the process group?), by name.
+STOPS = {'INT': (signal.SIGINT, True), 'INT-launch': (signal.SIGINT, False),
+         'TERM': (signal.SIGTERM, False)}
+
+
+def run_once(tmp: Path, stop: str, into: float, env: dict[str, str]) -> dict[str, object]:
     """One launch, one signal; the figures of the stop and of the bag."""
+    signum, group = STOPS[stop]
     run = RealtimeLaunch(ROOT, tmp, env={'ROS_DOMAIN_ID': env['ROS_DOMAIN_ID']})
     run.start()
     try:
         if not run.wait_for(LOOP_STARTED, 180.0):
             raise RuntimeError(f'the loop did not start:\n{run.text()[-3000:]}')
         time.sleep(into)  # the schedule of the benchmark, not a synchronisation
-        result = run.stop(signum, DEADLINE)
+        result = run.stop(signum, DEADLINE, group)
     finally:
         run.kill()
     row: dict[str, object] = {'seconds': result.seconds, 'survivors': result.survivors,
@@ -95,14 +103,19 @@ def main() -> int:
     parser.add_argument('--into', type=float, default=2.0,
                         help='seconds into the loop when the signal goes out')
     parser.add_argument('--idle', action='store_true', help='without the background load')
-    parser.add_argument('--signals', default='INT,TERM')
+    parser.add_argument('--signals', default='INT,TERM',
+                        help=f'rows, of {", ".join(STOPS)}: INT is a Ctrl-C (the process '
+                        'group), INT-launch and TERM go to ros2 launch alone')
     args = parser.parse_args()
     env = ros2_env(ROOT)
     env.setdefault('ROS_DOMAIN_ID', '77')
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     print(f'host: 10^7 Python integer additions in {host_speed():.2f} s; '
           f'{os.cpu_count()} cores; ROS_DOMAIN_ID {env["ROS_DOMAIN_ID"]}', flush=True)
-    signals = [getattr(signal, f'SIG{name}') for name in args.signals.split(',')]
+    stops = args.signals.split(',')
+    unknown = set(stops) - set(STOPS)
+    if unknown:
+        parser.error(f'--signals: unknown {sorted(unknown)}; known: {", ".join(STOPS)}')
     load = None if args.idle else BackgroundLoad(duration=3600.0)
     if load is not None:
         load.start()
@@ -111,9 +124,8 @@ def main() -> int:
     try:
         with tempfile.TemporaryDirectory(prefix='bench_stop_') as tmp:
             for k in range(args.runs):
-                for signum in signals:
-                    name = signal.Signals(signum).name
-                    row = run_once(Path(tmp) / f'{name}_{k}', signum, args.into, env)
+                for name in stops:
+                    row = run_once(Path(tmp) / f'{name}_{k}', name, args.into, env)
                     rows.setdefault(name, []).append(row)
                     secs = row['seconds']
                     print(f'{name} run {k + 1}: stop '
@@ -129,7 +141,7 @@ def main() -> int:
     finally:
         if load is not None:
             load.stop()
-    print(f'\n{"signal":8} {"within 1 s":>10} {"slowest [s]":>11} {"median [s]":>10} '
+    print(f'\n{"signal":10} {"within 1 s":>10} {"slowest [s]":>11} {"median [s]":>10} '
           f'{"escalated":>9} {"doctor ok":>9}')
     for name, runs in rows.items():
         times = [r['seconds'] for r in runs]
@@ -137,7 +149,7 @@ def main() -> int:
         within = sum(1 for t in done if t <= BOUND)
         slowest = f'{max(done):.3f}' if len(done) == len(times) else f'>{DEADLINE:g}'
         median = f'{statistics.median(done):.3f}' if done else '-'
-        print(f'{name:8} {within:>5} of {len(runs):<2} {slowest:>11} {median:>10} '
+        print(f'{name:10} {within:>5} of {len(runs):<2} {slowest:>11} {median:>10} '
               f'{sum(bool(r["escalated"]) for r in runs):>9} '
               f'{sum(r["doctor"] == "ok" for r in runs):>9}')
     return 0

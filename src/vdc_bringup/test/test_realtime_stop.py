@@ -4,10 +4,11 @@ What a user types: ``ros2 launch vdc_bringup thesis_experiment.launch.py law:=vd
 mode:=realtime realtime:=true`` (the real ``ros2`` CLI, ``vdc_testing.rostools``), plant and
 controller at SCHED_FIFO 50, both cores kept busy by ``vdc_testing.load``. Then:
 
-- one SIGINT or SIGTERM to the ``ros2 launch`` process alone ends every process the launch
-  started, without ``ros2 launch`` escalating to SIGTERM or SIGKILL, and leaves a bag that
-  ``mcap doctor`` passes. The bound here is one a slow host meets (launch's own SIGTERM
-  comes 5 s after its SIGINT); the 1 s figure is measured in ``bench/bench_stop.py``;
+- a Ctrl-C (SIGINT to the process group), or one SIGINT or SIGTERM to the ``ros2 launch``
+  process alone, ends every process the launch started, without ``ros2 launch``
+  escalating to SIGTERM or SIGKILL, and leaves a bag that ``mcap doctor`` passes. The
+  bound here is one a slow host meets (launch's own SIGTERM comes 5 s after its SIGINT);
+  the 1 s figure is measured in ``bench/bench_stop.py``;
 - a controller that stops answering (SIGSTOP) is reported by the plant on /diagnostics
   (ticks unanswered), and its dead-man puts the valve at 0 V once the last command is
   ``sim.command_timeout`` old, not later than the tick that finds it so.
@@ -68,11 +69,14 @@ def started(tmp: Path, duration: float) -> RealtimeLaunch:
     return run
 
 
-@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
-def test_a_signal_to_ros2_launch_stops_the_real_time_graph(tmp_path, tools_env, load, signum):
+@pytest.mark.parametrize('signum, group', [
+    (signal.SIGINT, True), (signal.SIGINT, False), (signal.SIGTERM, False)],
+    ids=['ctrl-c to the group', 'SIGINT to ros2 launch', 'SIGTERM to ros2 launch'])
+def test_a_signal_to_ros2_launch_stops_the_real_time_graph(tmp_path, tools_env, load, signum,
+                                                           group):
     run = started(tmp_path, duration=120.0)  # only the signal ends it
     try:
-        result = run.stop(signum, STOP_BOUND)
+        result = run.stop(signum, STOP_BOUND, group)
     finally:
         run.kill()
     assert result.seconds is not None, (

@@ -4,8 +4,9 @@
 mode:=realtime realtime:=true`` in a session of its own (so that every process it starts
 can be found afterwards by its session id, whatever its parent), waits for the plant's
 real-time loop, and ``stop`` sends one signal to the ``ros2 launch`` process alone (as
-systemd, a container runtime or ``kill`` send it) and measures when the last process of the
-session is gone. ``bench/bench_stop.py`` and ``test_realtime_stop.py`` use it.
+systemd, a container runtime or ``kill`` send it) or to its process group (a terminal's
+Ctrl-C) and measures when the last process of the session is gone.
+``bench/bench_stop.py`` and ``test_realtime_stop.py`` use it.
 """
 
 from __future__ import annotations
@@ -140,16 +141,22 @@ class RealtimeLaunch:
             time.sleep(0.05)
         return False
 
-    def stop(self, signum: int, deadline: float) -> StopResult:
-        """Send ``signum`` to ``ros2 launch`` alone; wait up to ``deadline`` s for its session.
+    def stop(self, signum: int, deadline: float, group: bool = False) -> StopResult:
+        """Send ``signum`` to ``ros2 launch``; wait up to ``deadline`` s for its session.
 
-        On a miss, every survivor is killed (SIGKILL to the session) before returning.
+        ``group``: to its whole process group, as a terminal sends Ctrl-C (every node gets
+        it at once, and ``ros2 launch`` passes one more on); else to ``ros2 launch`` alone,
+        as systemd, a container runtime or ``kill`` send it. On a miss, every survivor is
+        killed (SIGKILL to the session) before returning.
         """
         assert self.proc is not None
         sid = self.proc.pid
         names = {pid: describe([pid]) for pid in session_pids(sid)}
         t0 = time.monotonic()
-        os.kill(sid, signum)
+        if group:
+            os.killpg(sid, signum)  # the launch leads its session's only process group
+        else:
+            os.kill(sid, signum)
         seconds: float | None = None
         survivors: list[int] = []
         gone: dict[str, float] = {}
@@ -177,7 +184,8 @@ class RealtimeLaunch:
             code = None
         bags = sorted(self.bag_dir.glob('*.mcap'))
         text = self.text()
-        return StopResult(signal.Signals(signum).name, seconds, left, code,
+        name = signal.Signals(signum).name + (' to the group' if group else '')
+        return StopResult(name, seconds, left, code,
                           any(e in text for e in ESCALATIONS), bags[0] if bags else None,
                           gone)
 
