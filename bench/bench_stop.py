@@ -81,7 +81,10 @@ def run_once(tmp: Path, stop: str, into: float, env: dict[str, str]) -> dict[str
         result = run.stop(signum, DEADLINE, group)
     finally:
         run.kill()
+    died = [line.split(']: ', 1)[-1] for line in run.text().splitlines()
+            if 'process has died' in line or 'Traceback' in line]
     row: dict[str, object] = {'seconds': result.seconds, 'survivors': result.survivors,
+                              'died': '; '.join(died) or 'none',
                               'gone': ' '.join(f'{name.split()[1]} {t:.2f}' for name, t in
                                                sorted(result.gone.items(), key=lambda x: x[1])),
                               'escalated': result.escalated, 'code': result.launch_code}
@@ -136,7 +139,8 @@ def main() -> int:
                           f'unanswered {row.get("unanswered ticks [-]", "?")}, dead-man '
                           f'{row.get("dead-man events [-]", "?")}, encoder '
                           f'{row.get("encoder msgs", "?")}, statuses '
-                          f'{row.get("status msgs", "?")}; gone [s]: {row["gone"]}',
+                          f'{row.get("status msgs", "?")}; gone [s]: {row["gone"]}; '
+                          f'non-zero exits: {row["died"]}',
                           flush=True)
     finally:
         if load is not None:

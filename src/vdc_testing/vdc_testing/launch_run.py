@@ -11,11 +11,14 @@ Ctrl-C) and measures when the last process of the session is gone.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+import select
 import signal
 import subprocess
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +26,8 @@ from vdc_testing.rostools import ros2_env
 
 #: The plant's log line once its real-time loop runs.
 LOOP_STARTED = 'graph ready, starting the real-time loop'
+#: SCHED_FIFO priority of the thread that times a stop: above the loop's 50.
+TIMER_PRIORITY = 70
 #: ``ros2 launch``'s lines when a process did not stop on SIGINT in time.
 ESCALATIONS = ("sending signal 'SIGTERM'", "sending signal 'SIGKILL'")
 
@@ -53,6 +58,26 @@ def describe(pids: list[int]) -> str:
             name = '?'
         out.append(f'{pid} {name}')
     return ', '.join(out)
+
+
+@contextlib.contextmanager
+def _waiting_ahead() -> Iterator[None]:
+    """This thread at SCHED_FIFO while it times a stop, if allowed.
+
+    It only sleeps in ``poll`` on the processes' pidfds, so it costs no CPU; at a normal
+    priority on a loaded machine its wakeups came late, and every process looked gone at
+    once when it ran again.
+    """
+    try:
+        before = os.sched_getscheduler(0), os.sched_getparam(0)
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(TIMER_PRIORITY))
+    except OSError:
+        yield
+        return
+    try:
+        yield
+    finally:
+        os.sched_setscheduler(0, before[0], before[1])
 
 
 @dataclass
@@ -152,26 +177,37 @@ class RealtimeLaunch:
         assert self.proc is not None
         sid = self.proc.pid
         names = {pid: describe([pid]) for pid in session_pids(sid)}
-        t0 = time.monotonic()
-        if group:
-            os.killpg(sid, signum)  # the launch leads its session's only process group
-        else:
-            os.kill(sid, signum)
-        seconds: float | None = None
-        survivors: list[int] = []
+        watched: dict[int, int] = {}  # pidfd -> pid: readable once the process has exited
+        for pid in names:
+            try:
+                watched[os.pidfd_open(pid)] = pid
+            except ProcessLookupError:
+                pass
+        poller = select.poll()
+        for fd in watched:
+            poller.register(fd, select.POLLIN)
         gone: dict[str, float] = {}
-        while True:
-            self.proc.poll()  # reap ros2 launch itself
-            survivors = session_pids(sid)
-            now = time.monotonic()
-            for pid in set(names) - set(survivors):
-                gone.setdefault(names[pid], now - t0)
-            if not survivors:
-                seconds = now - t0
-                break
-            if now - t0 > deadline:
-                break
-            time.sleep(0.005)
+        seconds: float | None = None
+        with _waiting_ahead():
+            t0 = time.monotonic()
+            if group:
+                os.killpg(sid, signum)  # the launch leads its session's only process group
+            else:
+                os.kill(sid, signum)
+            while watched:
+                left_ms = int((deadline - (time.monotonic() - t0)) * 1000)
+                if left_ms <= 0:
+                    break
+                for fd, _ in poller.poll(left_ms):
+                    gone[names[watched.pop(fd)]] = time.monotonic() - t0
+                    poller.unregister(fd)
+                    os.close(fd)
+        for fd in watched:
+            os.close(fd)
+        self.proc.poll()  # reap ros2 launch itself
+        survivors = session_pids(sid)
+        if not survivors and len(gone) == len(names):
+            seconds = max(gone.values(), default=0.0)
         left = describe(survivors)
         for pid in survivors:
             try:
