@@ -81,6 +81,8 @@ bench: ros
 	tools/rosenv $(PY) bench/bench_messages.py
 	tools/rosenv $(PY) bench/bench_recorder.py
 	tools/rosenv $(PY) bench/bench_bridge.py
+	tools/rosenv $(PY) bench/bench_idle.py
+	tools/rosenv $(PY) bench/bench_stop.py
 	tools/rosenv $(PY) bench/bench_bridge_loop.py
 
 clean:

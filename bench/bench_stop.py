@@ -30,7 +30,7 @@ from pathlib import Path
 from vdc_bags import bagio
 from vdc_testing.launch_run import LOOP_STARTED, RealtimeLaunch
 from vdc_testing.load import BackgroundLoad
-from vdc_testing.rostools import mcap_doctor, ros2_env
+from vdc_testing.rostools import ToolsMissingError, mcap_doctor, ros2_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BOUND = 1.0  # [s] the stop every run must meet
@@ -110,7 +110,11 @@ def main() -> int:
                         help=f'rows, of {", ".join(STOPS)}: INT is a Ctrl-C (the process '
                         'group), INT-launch and TERM go to ros2 launch alone')
     args = parser.parse_args()
-    env = ros2_env(ROOT)
+    try:
+        env = ros2_env(ROOT)
+    except ToolsMissingError as exc:
+        print(f'bench_stop: skipped, it runs the real ros2 launch: {exc}')
+        return 0
     env.setdefault('ROS_DOMAIN_ID', '77')
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     print(f'host: 10^7 Python integer additions in {host_speed():.2f} s; '
