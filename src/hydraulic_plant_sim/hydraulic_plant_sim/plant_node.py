@@ -28,7 +28,10 @@ declared through ``vdc_ros_common.params.declare_common``):
   dead-man). ``run_start`` announces the first sample's stamp.
   ``sim.duration`` is wall time from the first sample (a loaded machine delivers fewer
   ticks in it, not a longer run). The dead-man's log line is throttled to one a second,
-  naming how many it stands for; /diagnostics reports every event.
+  naming how many it stands for; /diagnostics reports every event. The plant counts the
+  ticks whose sample no command answered before the next tick, and the periods it missed
+  itself (``vdc_common.loop_health``): once more than 1 % of a second's ticks are lost, a
+  WARN on /diagnostics says so at once, and each summary of a second below 99 % again.
 
 Fail-safes (``vdc_common.valve_guard.ValveGuard``, rule ``OnReject.ZERO``): a command that
 is NaN, infinite or outside +-ValveCommand.VOLTAGE_LIMIT is rejected, counted and replaced
@@ -62,6 +65,7 @@ from rosgraph_msgs.msg import Clock
 
 from hydraulic_plant_sim.params import PlantParams
 from hydraulic_plant_sim.simulator import HydraulicPlant
+from vdc_common.loop_health import LoopHealth
 from vdc_common.modes import Mode
 from vdc_common.param_files import parameter_sources
 from vdc_common.ranges import NON_NEGATIVE
@@ -90,6 +94,7 @@ from vdc_ros_common.timeutil import period_ns, to_ns, to_time
 #: fault harness too).
 INITIAL_ANGLE = 0.20943951
 LOG_THROTTLE = 1.0  # [s] at most one dead-man line a second (/diagnostics gets each one)
+LOOP_WINDOW = 1.0  # [s] real time: the window of the ticks-answered count (the summary's)
 SIM_DEFAULTS = {
     'sim.duration': 120.0,
     'sim.initial_angle': INITIAL_ANGLE,
@@ -166,6 +171,8 @@ class PlantSimNode(RangedParameters, Node):
                                 OnReject.ZERO)
         self.guard.enabled = True
         self.applied = 0.0
+        # Real time: ticks due, late and answered (/diagnostics once a second).
+        self.loop = LoopHealth(self.period)
 
         self.encoder_pub = self.create_publisher(Encoder, topics.ENCODER, topics.DATA_QOS)
         self.robot_state = RobotState(self, topics.DATA_QOS, velocity=True, effort=True)
@@ -193,7 +200,8 @@ class PlantSimNode(RangedParameters, Node):
         self.start_timer = self.create_timer(0.05, self.on_start_check, clock=steady)
         self.diagnostics = diagnostics.Diagnostics(self, hardware_id='simulated E3.150-360',
                                                    stamp=self.stamp)
-        self.create_timer(1.0, self.on_summary, clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(LOOP_WINDOW, self.on_summary,
+                          clock=RosClock(clock_type=ClockType.STEADY_TIME))
         validate_changes(self, self.values, self.apply_parameters)
         self.get_logger().info(
             f'{self.mode} plant, T = {self.period * 1e3:g} ms, '
@@ -297,7 +305,16 @@ class PlantSimNode(RangedParameters, Node):
         return diagnostics.WARN, 'dead-man: valve at 0 V'
 
     def on_summary(self) -> None:
-        """Once a second: the fail-safe counters on /diagnostics."""
+        """Once a second: the fail-safe counters on /diagnostics.
+
+        Real time: a second in which fewer than 99 % of the due ticks were answered (the
+        controller or this loop behind) is a WARN saying so (``LoopHealth``).
+        """
+        window = self.loop.window(time.monotonic()) if self.started and (
+            self.mode is Mode.REALTIME) else None
+        if window is not None and not window.met:
+            self.diagnostics.publish(diagnostics.WARN, window.text(), self.counters())
+            return
         level, text = self.summary()
         self.diagnostics.publish(level, text, self.counters())
 
@@ -310,6 +327,9 @@ class PlantSimNode(RangedParameters, Node):
         if self.mode is Mode.LOCKSTEP:
             out['re-sent ticks [-]'] = self.resend.count
             out['duplicate answers [-]'] = self.duplicates
+        else:
+            out['unanswered ticks [-]'] = self.loop.unanswered
+            out['periods without a tick [-]'] = self.loop.missed
         return out
 
     def on_command(self, msg: ValveCommand) -> None:
@@ -331,6 +351,7 @@ class PlantSimNode(RangedParameters, Node):
                 self.counters())
             voltage = 0.0
         if self.mode is Mode.REALTIME:
+            self.loop.command(to_ns(msg.header.stamp))
             return  # on_realtime_tick applies what the guard lets through
         if not self.started or self.done or to_ns(msg.header.stamp) != self.tick * self.period_ns:
             self.out_of_turn += 1
@@ -371,6 +392,7 @@ class PlantSimNode(RangedParameters, Node):
         elapsed = self.period if self.last_tick_wall is None else now - self.last_tick_wall
         self.last_tick_wall = now
         self.max_tick_gap = max(self.max_tick_gap, elapsed)
+        self.loop.interval(elapsed)
         dt = min(max(elapsed, 0.1 * self.period), 10.0 * self.period)
         was = self.guard.deadman
         # Set before the reports below, so that they carry this tick's voltage.
@@ -392,7 +414,12 @@ class PlantSimNode(RangedParameters, Node):
         self.tick += 1
         stamp_ns = self.get_clock().now().nanoseconds
         self.announce_start(stamp_ns)
+        self.loop.sample_sent(stamp_ns)
         self.publish_samples(stamp_ns)
+        behind = self.loop.check(now, LOOP_WINDOW)
+        if behind is not None:  # said now, not at the end of the second
+            self.get_logger().warning(behind.text())
+            self.diagnostics.publish(diagnostics.WARN, behind.text(), self.counters())
         # sim.duration is wall time here, from the first sample's stamp (run_start) on: the
         # tick rate under load must not stretch the run.
         if self.run_start_ns is None:

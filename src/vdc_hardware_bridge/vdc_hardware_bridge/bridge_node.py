@@ -32,7 +32,8 @@ restart) is reported and followed without restarting the node. No sample for
 ``sample_timeout`` while configured (no rig, wrong port, link lost) is an ERROR in the log
 and on ``/diagnostics`` until samples flow. Dead-man lines are throttled to one a second
 (the count of those left out in the next); every event still goes to ``/diagnostics``.
-``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
+``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it. The 2 ms check runs while
+samples flow in real time: without a target the node sleeps.
 
 Modes (``mode`` and ``control_period`` T, shared by every node: ``config/common.yaml``,
 declared through ``vdc_ros_common.params.declare_common``; in front of the rig the bridge
@@ -220,7 +221,9 @@ class BridgeNode(RangedParameters, LifecycleNode):
                                                    stamp=self.stamp)
         self.create_service(Trigger, '~/clear_fault', self.on_clear_fault)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(DEADMAN_CHECK, self.on_deadman_check, clock=steady)
+        self.deadman_timer = self.create_timer(DEADMAN_CHECK, self.on_deadman_check,
+                                               clock=steady)
+        self.deadman_timer.cancel()  # while samples flow in real time (arm_deadman_check)
         self.create_timer(0.1, self.on_status, clock=steady)
         self.create_timer(0.1, self.on_link_check, clock=steady)
         self.create_timer(1.0, self.on_summary, clock=steady)
@@ -438,8 +441,21 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.get_logger().info(text)
         self.diagnostics.publish(diagnostics.OK, text, self.counters())
 
+    def arm_deadman_check(self) -> None:
+        """Run the 2 ms dead-man check only while it can matter: real time, samples flowing.
+
+        Without a target (none yet, or silent for ``sample_timeout``) there is no valve to
+        hold and the node sleeps; the target's own dead-man holds its valve meanwhile.
+        """
+        needed = self.mode is Mode.REALTIME and self.sock is not None and self.flowing
+        if needed and self.deadman_timer.is_canceled():
+            self.deadman_timer.reset()
+        elif not needed and not self.deadman_timer.is_canceled():
+            self.deadman_timer.cancel()
+
     def on_link_check(self) -> None:
         """10 Hz: no sample for ``sample_timeout`` while the link is open is an ERROR."""
+        self.arm_deadman_check()
         opened, last = self.link_opened, self.last_rx
         if opened is None or self.silent:
             return

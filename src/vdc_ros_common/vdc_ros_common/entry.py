@@ -74,9 +74,30 @@ def held_main(module: str, attr: str = 'main') -> int:
               'stopped before the node ran', file=sys.stderr, flush=True)
         return 0
     try:
-        return int(main())
+        code = int(main())
     except KeyboardInterrupt:  # before run_nodes installed its handlers: a stop, no fault
-        return 0
+        code = 0
+    return exit_now(code)
+
+
+def exit_now(code: int) -> int:
+    """End the process with ``code`` once the node's own teardown is done.
+
+    The node has closed (its bag finalised, the valve at 0 V) and rclpy has shut down;
+    what the interpreter would still do is tear its modules down and collect their
+    objects, 0.1-0.2 s of CPU for a node's imports here, which under a load that keeps the
+    cores busy stretched a stop past 1 s. The ``atexit`` functions run, the standard
+    streams are flushed, and the process ends (``os._exit``).
+    """
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code & 0xFF)
 
 
 def node_entry(module: str, command: str) -> Callable[[], int]:
