@@ -64,6 +64,7 @@ from launch_ros.actions import Node, PushRosNamespace, SetRemap
 from launch_ros.substitutions import FindPackagePrefix
 
 from vdc_bringup.graph import (
+    bridge_target_parameters,
     clock_topic,
     exit_decision,
     launch_composed,
@@ -191,7 +192,8 @@ def rig_nodes(context: LaunchContext, config: str) -> list[Node | RegisterEventH
     return ends_the_graph(Node(
         package='vdc_hardware_bridge', executable='hardware_bridge', name='hardware_bridge',
         parameters=[os.path.join(config, 'bridge.yaml'), common, realtime,
-                    {'mode': mode, 'required_subscribers': required}]), 'hardware_bridge')
+                    {'mode': mode, 'required_subscribers': required,
+                     **bridge_target_parameters(target)}]), 'hardware_bridge')
 
 
 def generate_launch_description() -> LaunchDescription:

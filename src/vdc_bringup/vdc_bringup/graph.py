@@ -515,6 +515,22 @@ def start_realtime(law: str, duration: float, log_dir: Path, bag: Path | None,
 TARGET_PRIORITY = 60
 
 
+#: How long the bridge waits for the emulator's first sample once it expects samples [s]:
+#: the emulator is started with the bridge and first loads the plant model and compiles its
+#: kernel (0.4-1.6 s on an idle 2-core machine, a few times that on a slow or busy one).
+EMULATOR_FIRST_SAMPLE = 30.0
+
+
+def bridge_target_parameters(target: str) -> dict[str, object]:
+    """The bridge's parameters for a ``target``: the emulator's first sample may come late.
+
+    A rig's board streams before the bridge starts, so its first sample is held to the
+    bridge's own ``first_sample_timeout`` (1 s, ``config/bridge.yaml``); the emulator only
+    starts with the graph, so the silence before its first sample is not a missing target.
+    """
+    return {'first_sample_timeout': EMULATOR_FIRST_SAMPLE} if target == 'emulator' else {}
+
+
 def fifo_prefix(priority: int) -> list[str]:
     """``chrt -f priority`` to put before a command line; none for priority 0 (normal)."""
     return ['chrt', '-f', str(priority)] if priority else []
@@ -568,7 +584,8 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
                                            ros_args=ns, realtime=realtime), log_dir)
     graph.start('bridge', node_command('bridge', {
         'mode': mode, 'local_port': ports[0], 'target_port': ports[1],
-        'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns,
+        'required_subscribers': required or ['encoder=0'],
+        **bridge_target_parameters('emulator'), **loop}, ros_args=ns,
         realtime=realtime), log_dir)
     if not lockstep:
         time.sleep(2.0)  # discovery before the samples flow

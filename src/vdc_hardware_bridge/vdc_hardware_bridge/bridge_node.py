@@ -29,8 +29,14 @@ clipped to ``safety.recovery_voltage``, and ``~/clear_fault`` succeeds once the 
 ``safety.recovery_margin`` inside (the latch outlives lifecycle transitions); malformed,
 duplicated, reordered and late datagrams are dropped and counted; a new target session (a
 restart) is reported and followed without restarting the node. No sample for
-``sample_timeout`` while configured (no rig, wrong port, link lost) is an ERROR in the log
-and on ``/diagnostics`` until samples flow. Dead-man lines are throttled to one a second
+``sample_timeout`` once samples are expected (wrong port, link lost), or no first sample for
+``first_sample_timeout`` (no rig), is an ERROR in the log and on ``/diagnostics`` until
+samples flow. Samples are expected from configure in real time (a board streams whether or
+not anyone listens), and in lock-step from the moment the graph is ready: before it the
+bridge holds the target's first sample unanswered, and nothing needs the target. A rig's
+board streams before the bridge starts (``first_sample_timeout`` 1 s, as the other); the
+emulator, started with the bridge, loads its plant model first and is given longer
+(``vdc_bringup.graph.bridge_target_parameters``). Dead-man lines are throttled to one a second
 (the count of those left out in the next); every event still goes to ``/diagnostics``.
 ``bridge_status`` (BridgeStatus, 10 Hz) and ``/diagnostics`` report it.
 
@@ -108,6 +114,7 @@ DEFAULTS: dict[str, Any] = {
     'local_port': 47001,
     'late_after': 0.005,
     'sample_timeout': 1.0,
+    'first_sample_timeout': 1.0,
     'autostart': True,
     'required_subscribers': ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1',
                              'controller_status=0', '/clock=3'],
@@ -122,6 +129,8 @@ DESCRIPTIONS = {
     'local_port': 'UDP port the bridge receives samples on [-]',
     'late_after': 'a datagram slower than the fastest seen by this much is late [s]',
     'sample_timeout': 'no sample from the target for this long is an ERROR [s]',
+    'first_sample_timeout': 'no first sample for this long once samples are expected is an '
+                            'ERROR [s]',
     'autostart': 'configure and activate at start-up (false: a lifecycle manager does) [-]',
     'required_subscribers': 'lock-step: topic=count pairs to wait for before tick 0 '
                             '[topic=count]',
@@ -146,6 +155,7 @@ PORT = Range(1, 65535)
 RANGES = {'target_port': PORT, 'local_port': PORT,
           'late_after': Range(0.0, 1.0, lo_open=True, unit='s'),
           'sample_timeout': Range(0.0, 60.0, lo_open=True, unit='s'),
+          'first_sample_timeout': Range(0.0, 600.0, lo_open=True, unit='s'),
           **{f'calibration.{k}': v for k, v in Calibration.RANGES.items()},
           **{f'safety.{k}': v for k, v in SafetyLimits.RANGES.items()}}
 DEADMAN_CHECK = 0.002  # [s]
@@ -166,9 +176,11 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.realtime = declare_realtime(self)  # applied by run_node once built
         values = declare_tree(self, DEFAULTS, DESCRIPTIONS, ranges=RANGES,
                               read_only=list(DEFAULTS), sources=parameter_sources('bridge.yaml'))
-        for name in ('target_port', 'local_port', 'late_after', 'sample_timeout'):
+        for name in ('target_port', 'local_port', 'late_after', 'sample_timeout',
+                     'first_sample_timeout'):
             RANGES[name].check(name, values[name], ParameterError)
         self.sample_timeout = float(values['sample_timeout'])
+        self.first_sample_timeout = float(values['first_sample_timeout'])
         self.target = (str(values['target_host']), int(values['target_port']))
         self.local_port = int(values['local_port'])
         late_after = float(values['late_after'])
@@ -192,9 +204,10 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.last_angle = 0.0
         self.last_supply = 0.0
         self.link_delay = 0.0
-        # The link's health: no sample for sample_timeout after configure is an
+        # The link's health: no sample for sample_timeout once samples are expected is an
         # ERROR; 'flowing' is said once samples arrive.
         self.link_opened: float | None = None  # monotonic time of configure
+        self.expected: float | None = None  # since when samples are expected (monotonic)
         self.last_rx: float | None = None  # monotonic time of the last SAMPLE datagram
         self.flowing = False
         self.silent = False  # reported: no samples for sample_timeout
@@ -267,13 +280,16 @@ class BridgeNode(RangedParameters, LifecycleNode):
             {topics.VALVE_COMMAND: self.command_sub})
         self.receiving = True
         self.receiver = threading.Thread(target=self.receive_loop, daemon=True)
-        self.link_opened, self.last_rx, self.flowing, self.silent = (
-            time.monotonic(), None, False, False)
+        now = time.monotonic()
+        self.link_opened, self.last_rx, self.flowing, self.silent = now, None, False, False
+        self.expected = now if self.ready else None  # lock-step: once the graph is ready
         self.receiver.start()
+        since = 'graph is ready' if self.expected is None else 'configure'
         self.get_logger().info(
             f'configured: UDP open on port {self.local_port}, waiting for samples from the '
-            f'target {self.target[0]}:{self.target[1]} (ERROR after {self.sample_timeout:g} s'
-            ' without)')
+            f'target {self.target[0]}:{self.target[1]} (ERROR after '
+            f'{self.first_sample_timeout:g} s without, from when the {since}; then after '
+            f'{self.sample_timeout:g} s)')
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
@@ -314,7 +330,7 @@ class BridgeNode(RangedParameters, LifecycleNode):
             self.guard.enabled = False
         self.send_voltage(0.0)
         self.receiving = False
-        self.link_opened = None
+        self.link_opened = self.expected = None
         if self.receiver is not None:
             self.receiver.join(timeout=1.0)
             self.receiver = None
@@ -439,13 +455,21 @@ class BridgeNode(RangedParameters, LifecycleNode):
         self.diagnostics.publish(diagnostics.OK, text, self.counters())
 
     def on_link_check(self) -> None:
-        """10 Hz: no sample for ``sample_timeout`` while the link is open is an ERROR."""
-        opened, last = self.link_opened, self.last_rx
-        if opened is None or self.silent:
+        """10 Hz: no sample for ``sample_timeout`` while samples are expected is an ERROR.
+
+        Expected from configure in real time, from ``graph ready`` in lock-step (the
+        target's first sample waits unanswered until then); the silence counts from the
+        later of that and the last sample.
+        """
+        expected, last = self.expected, self.last_rx
+        if expected is None or self.silent:
             return
         now = time.monotonic()
-        since = last if last is not None else opened
-        if now - since <= self.sample_timeout:
+        if last is None:
+            since, limit = expected, self.first_sample_timeout
+        else:
+            since, limit = max(expected, last), self.sample_timeout
+        if now - since <= limit:
             return
         self.silent, self.flowing = True, False
         text = self.silence_text(now)
@@ -455,9 +479,10 @@ class BridgeNode(RangedParameters, LifecycleNode):
     def silence_text(self, now: float) -> str:
         """What the silence of the target looks like, for the log and /diagnostics."""
         if self.last_rx is None:
-            age = now - (self.link_opened or now)
+            age = now - (self.expected or now)
+            since = 'configure' if self.mode is Mode.REALTIME else 'the graph was ready'
             return (f'no samples from the target: none received on UDP port {self.local_port}'
-                    f' in {age:.1f} s since configure (is the I/O target at '
+                    f' in {age:.1f} s since {since} (is the I/O target at '
                     f'{self.target[0]}:{self.target[1]} running and sending to this host?)')
         return (f'no samples from the target for {now - self.last_rx:.1f} s (limit '
                 f'{self.sample_timeout:g} s): link lost or target stopped')
@@ -556,6 +581,8 @@ class BridgeNode(RangedParameters, LifecycleNode):
                 self.get_logger().info(report)
             return
         self.ready = True
+        if self.link_opened is not None:
+            self.expected = now  # from now on the target's silence counts
         self.get_logger().info('graph ready, following the lock-step target')
         pending = self.pending
         if pending is not None:

@@ -25,7 +25,8 @@ Modes:
 * ``lockstep``: sample k (time_us = k T, ``FLAG_LOCKSTEP``) is sent, then the emulator
   waits for the command answering it (``echo == k``), re-sending the sample every
   ``retransmit`` seconds (``FLAG_RETRANSMIT``), then integrates exactly T. Results do not
-  depend on timing, like the simulator node's lock-step.
+  depend on timing, like the simulator node's lock-step. The kernel is compiled before
+  sample 0 here too, so the target is never silent for longer than ``retransmit``.
 
 ``--loss p`` drops each outgoing sample and each incoming command with probability p
 (seeded), to test the bridge against packet loss.
@@ -208,7 +209,14 @@ class Emulator:
                 time.sleep(delay)
 
     def run_lockstep(self, duration: float, retransmit: float = 0.05) -> None:
-        """Sample k, wait for its command, integrate T; ``duration`` of simulated time."""
+        """Sample k, wait for its command, integrate T; ``duration`` of simulated time.
+
+        The plant's kernel is compiled before sample 0 (``HydraulicPlant.warm_up``), as in
+        real time: compiled by the first ``step``, it kept the target silent for 1.3-5 s
+        right after the bridge's ``graph ready``, with no re-sent sample, and the bridge
+        took it for a lost link.
+        """
+        self.plant.warm_up()
         ticks = int(round(duration / self.period)) if duration else 0
         k = 0
         while self.running and (not ticks or k < ticks):
