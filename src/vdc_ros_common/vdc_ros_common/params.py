@@ -98,11 +98,13 @@ class RangedParameters:
     """Node mixin: ``describe_parameter`` shows each parameter's valid range.
 
     ``declare_tree`` keeps two descriptors per parameter. The node's own (rcl's) holds the
-    type, the description and read-only, and no range: rcl would refuse an out-of-range
-    value before the node's validation and replace its message (``pid.kp = -1.0: must be
-    finite and >= 0``) by its own. The one ``describe_parameter`` returns (``ros2 param
-    describe``, the ``describe_parameters`` service) adds the ``FloatingPointRange`` /
-    ``IntegerRange``, which the node's validation enforces (``declare_tree``).
+    description and read-only, dynamic typing and no range: rcl would refuse a wrong type
+    or an out-of-range value before the node's checks and replace their messages
+    (``parameter pid.kp = 'abc': expected a float``, ``pid.kp = -1.0: must be finite and
+    >= 0``) by its own, which do not name the parameter or its rule. The one
+    ``describe_parameter`` returns (``ros2 param describe``, the ``describe_parameters``
+    service) has the declared type and the ``FloatingPointRange`` / ``IntegerRange``, which
+    the node enforces (``type_refusal``, its validation; ``declare_tree``).
     """
 
     def describe_parameter(self, name: str) -> ParameterDescriptor:
@@ -132,24 +134,83 @@ def _as_declared(name: str, param: Parameter, declared: int) -> Parameter:
     raise ParameterError(f'parameter {name}: {exc}')
 
 
+#: How a refusal names a parameter's type (``ParameterType`` value -> words).
+TYPE_WORDS = {
+    ParameterType.PARAMETER_BOOL: 'a bool (true or false)',
+    ParameterType.PARAMETER_INTEGER: 'an integer',
+    ParameterType.PARAMETER_DOUBLE: 'a float (an integer is taken as one)',
+    ParameterType.PARAMETER_STRING: 'a string',
+    ParameterType.PARAMETER_BYTE_ARRAY: 'a byte array',
+    ParameterType.PARAMETER_BOOL_ARRAY: 'a list of bools',
+    ParameterType.PARAMETER_INTEGER_ARRAY: 'a list of integers',
+    ParameterType.PARAMETER_DOUBLE_ARRAY: 'a list of floats (integers are taken as floats)',
+    ParameterType.PARAMETER_STRING_ARRAY: 'a list of strings',
+}
+
+
+def _declared(node: Node) -> dict[str, ParameterDescriptor]:
+    """The node's descriptors of ``declare_tree``, with the declared type (and range)."""
+    shown: dict[str, ParameterDescriptor] = node.__dict__.setdefault('_described', {})
+    return shown
+
+
+def type_refusal(node: Node, params: list[Parameter]) -> str | None:
+    """Why a run-time change has the wrong type, naming parameter, type and value; or None.
+
+    The parameters of ``declare_tree`` are dynamically typed for rcl (which would refuse a
+    wrong type with ``Wrong parameter type``, naming no parameter): their type is checked
+    here, after the integer-for-float conversion of ``_install_int_to_float``.
+    """
+    declared = _declared(node)
+    for param in params:
+        descriptor = declared.get(param.name)
+        if descriptor is None:
+            continue
+        expected = TYPE_WORDS.get(descriptor.type, Parameter.Type(descriptor.type).name)
+        if param.type_ == Parameter.Type.NOT_SET:
+            return f'parameter {param.name}: cannot be deleted; it takes {expected}'
+        if param.type_.value != descriptor.type:
+            value = param.value
+            if hasattr(value, 'tolist'):
+                value = value.tolist()
+            elif isinstance(value, tuple):
+                value = list(value)
+            got = TYPE_WORDS.get(param.type_.value, param.type_.name).split(' (')[0]
+            return f'parameter {param.name} = {value!r}: expected {expected}, got {got}'
+    return None
+
+
 def _install_int_to_float(node: Node) -> None:
-    """Once per node: run-time ``set_parameters`` of an int for a float one stores a float."""
+    """Once per node: an int for a float is stored as a float; any other type is refused.
+
+    Run-time ``set_parameters`` of an int (or int list) for a float parameter (or double
+    array) stores the float; a value of another type is refused by the node, with the
+    parameter, the expected type and the value (``type_refusal``).
+    """
     if getattr(node, '_int_to_float', False):
         return
 
     def convert(params: list[Parameter]) -> list[Parameter]:
+        declared = _declared(node)
         out = []
         for param in params:
-            if node.has_parameter(param.name):
-                declared = node.describe_parameter(param.name).type
+            if param.name in declared:
                 try:
-                    param = _as_declared(param.name, param, declared)
+                    param = _as_declared(param.name, param, declared[param.name].type)
                 except ParameterError:
-                    pass  # rcl refuses it with its own message
+                    pass  # refused by check_type, naming it
             out.append(param)
         return out
 
+    def check_type(params: list[Parameter]) -> SetParametersResult:
+        reason = type_refusal(node, params)
+        if reason is not None:
+            node.get_logger().warning(f'parameter change refused: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
     node.add_pre_set_parameters_callback(convert)
+    node.add_on_set_parameters_callback(check_type)
     node._int_to_float = True  # type: ignore[attr-defined]
 
 
@@ -181,7 +242,8 @@ def declare_tree(node: Node, defaults: Mapping[str, Any], descriptions: Mapping[
     """
     ranges = ranges or {}
     sources = sources or {}
-    shown: dict[str, ParameterDescriptor] = node.__dict__.setdefault('_described', {})
+    shown = _declared(node)
+    _install_int_to_float(node)
     values: dict[str, Any] = {}
     for name, default in defaults.items():
         value = default
@@ -193,18 +255,24 @@ def declare_tree(node: Node, defaults: Mapping[str, Any], descriptions: Mapping[
             name=name, type=declared, read_only=name in read_only,
             description=describe(descriptions.get(name, ''), sources.get(name, '')))
         try:
-            # Declared dynamically typed, then given its static type: rclpy would refuse an
-            # int override of a float parameter before the node could convert it.
-            param = node.declare_parameter(name, value, ParameterDescriptor(
+            # Dynamically typed for rcl, the type checked by the node (``type_refusal``):
+            # rclpy would refuse an int override of a float parameter before the node could
+            # convert it, and a string for a float without naming the parameter.
+            given = node.declare_parameter(name, value, ParameterDescriptor(
                 name=name, dynamic_typing=True))
-            param = _as_declared(name, param, declared)
-            node.set_descriptor(name, descriptor, param.get_parameter_value())
+            param = _as_declared(name, given, declared)
+            if param is not given and not node.set_parameters([param])[0].successful:
+                raise ParameterError(f'parameter {name}: cannot store {param.value!r}')
+            node.set_descriptor(name, ParameterDescriptor(
+                name=name, dynamic_typing=True, read_only=descriptor.read_only,
+                description=descriptor.description))
         except (InvalidParameterTypeException, ParameterException, TypeError) as exc:
             raise ParameterError(f'parameter {name}: {exc}') from None
+        # What describe_parameter shows (RangedParameters): the declared type, the range.
+        described = copy.deepcopy(descriptor)
         if name in ranges:
-            described = copy.deepcopy(descriptor)
             ros_range(described, ranges[name])
-            shown[name] = described
+        shown[name] = described
         values[name] = _plain(name, node.get_parameter(name).value)
     return values
 
@@ -232,8 +300,13 @@ def validate_changes(node: Node, values: dict[str, Any],
             nothing) for an invalid candidate, or puts the candidate into effect.
     """
     _install_int_to_float(node)
+
     def on_set(params: list[Parameter]) -> SetParametersResult:
         candidate = dict(values)
+        reason = type_refusal(node, params)  # this callback may run before check_type's
+        if reason is not None:
+            node.get_logger().warning(f'parameter change refused: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
         try:
             for param in params:
                 if param.name in values:
