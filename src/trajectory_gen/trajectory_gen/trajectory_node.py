@@ -67,9 +67,8 @@ DESCRIPTIONS = {
     'lookahead': 'lock-step: references published ahead of the clock [ticks]',
     'duration': 'lock-step: no reference at or after this time, 0 = unbounded [s]',
     'check_horizon': 'start-up scan of the profile against the limits if unbounded [s]',
-    'required_subscribers': "lock-step: topic=count pairs, the plant's list; /clock is "
-                            "followed once reference's count is matched with our publisher "
-                            '[-]',
+    'required_subscribers': "lock-step: the plant's list; /clock is followed once "
+                            "reference's count is matched with our publisher [topic=count]",
     'limits.angle_min': 'lowest reference angle [rad]',
     'limits.angle_max': 'highest reference angle [rad]',
     'limits.velocity_max': 'largest |reference velocity| [rad/s]',
