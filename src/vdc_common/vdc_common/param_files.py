@@ -107,7 +107,8 @@ class NumberLoader(yaml.SafeLoader):
 NumberLoader.yaml_implicit_resolvers = {
     first: [(tag, regexp) for tag, regexp in resolvers if tag != _FLOAT_TAG]
     for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-NumberLoader.add_implicit_resolver(_FLOAT_TAG, FLOAT, list('-+0123456789.'))
+for _first in '-+0123456789.':  # what add_implicit_resolver does (untyped in the stubs)
+    NumberLoader.yaml_implicit_resolvers.setdefault(_first, []).append((_FLOAT_TAG, FLOAT))
 
 
 def load(text: str) -> Any:
