@@ -68,7 +68,6 @@ from vdc_bringup.graph import (
     clock_topic,
     exit_decision,
     launch_composed,
-    launch_number,
     launch_realtime_file,
     launch_required_subscribers,
     run_process,
@@ -156,7 +155,7 @@ def trajectory_nodes(context: LaunchContext, config: str
         package='trajectory_gen', executable='trajectory_gen', name='trajectory_gen',
         parameters=[os.path.join(config, 'trajectory.yaml'), common, realtime,
                     {'mode': LaunchConfiguration('mode'),
-                     'duration': launch_number(LaunchConfiguration('duration').perform(context)),
+                     'duration': LaunchConfiguration('duration'),
                      'required_subscribers': required}, sim_time_in_lockstep()]),
         'trajectory_gen')
 
@@ -168,7 +167,7 @@ def rig_nodes(context: LaunchContext, config: str) -> list[Node | RegisterEventH
     ``name``: launch_ros would remap every node of the process to it.
     """
     mode = LaunchConfiguration('mode')
-    duration = launch_number(LaunchConfiguration('duration').perform(context))
+    duration = LaunchConfiguration('duration')
     target = LaunchConfiguration('target').perform(context)
     required = launch_required_subscribers(LaunchConfiguration('record').perform(context))
     common = os.path.join(config, 'common.yaml')

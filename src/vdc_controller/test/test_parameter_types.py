@@ -65,13 +65,14 @@ def test_run_time_refusal_names_the_parameter_the_type_and_the_value(tmp_path):
         refused = ros2('param', 'set', NODE, 'pid.kp', 'abc')
         text = refused.stdout + refused.stderr
         assert 'Setting parameter failed' in text, text
-        assert "parameter pid.kp = 'abc': expected a float" in text, text
+        assert "parameter pid.kp = 'abc': wrong type, expected a float" in text, text
         assert 'Wrong parameter type' not in text, text
         kept = ros2('param', 'get', NODE, 'pid.kp')
         assert 'Double value is: 5.0' in kept.stdout, kept.stdout + kept.stderr
         listed = ros2('param', 'set', NODE, 'adaptation.rho', 'hello')
         text = listed.stdout + listed.stderr
-        assert "parameter adaptation.rho = 'hello': expected a list of floats" in text, text
+        assert ("parameter adaptation.rho = 'hello': wrong type, expected a list of floats"
+                in text), text
         taken = ros2('param', 'set', NODE, 'pid.kp', '6')  # an int: a float
         assert 'Set parameter successful' in taken.stdout, taken.stdout + taken.stderr
         now = ros2('param', 'get', NODE, 'pid.kp')

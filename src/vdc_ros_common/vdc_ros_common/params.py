@@ -100,8 +100,8 @@ class RangedParameters:
     ``declare_tree`` keeps two descriptors per parameter. The node's own (rcl's) holds the
     description and read-only, dynamic typing and no range: rcl would refuse a wrong type
     or an out-of-range value before the node's checks and replace their messages
-    (``parameter pid.kp = 'abc': expected a float``, ``pid.kp = -1.0: must be finite and
-    >= 0``) by its own, which do not name the parameter or its rule. The one
+    (``parameter pid.kp = 'abc': wrong type, expected a float``, ``pid.kp = -1.0: must be
+    finite and >= 0``) by its own, which do not name the parameter or its rule. The one
     ``describe_parameter`` returns (``ros2 param describe``, the ``describe_parameters``
     service) has the declared type and the ``FloatingPointRange`` / ``IntegerRange``, which
     the node enforces (``type_refusal``, its validation; ``declare_tree``).
@@ -176,7 +176,8 @@ def type_refusal(node: Node, params: list[Parameter]) -> str | None:
             elif isinstance(value, tuple):
                 value = list(value)
             got = TYPE_WORDS.get(param.type_.value, param.type_.name).split(' (')[0]
-            return f'parameter {param.name} = {value!r}: expected {expected}, got {got}'
+            return (f'parameter {param.name} = {value!r}: wrong type, expected {expected}, '
+                    f'got {got}')
     return None
 
 
