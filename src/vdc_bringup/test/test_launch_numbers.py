@@ -1,8 +1,9 @@
 """Numeric launch arguments as people type them, through the real ``ros2 launch``.
 
-launch_ros reads a substitution's text with plain PyYAML, for which ``5e-1`` is a string;
-the launch file hands ``duration`` to the nodes as the float the project's loader reads
-(``vdc_bringup.graph.launch_number``). The tools come from ``vdc_testing.rostools``.
+launch_ros reads a substitution's text with plain PyYAML, for which ``5e-1`` is a string,
+but it writes that string unquoted into the node's parameter file, where rcl's parser reads
+it as a double: the nodes get the float. This holds that down for the forms a person types.
+The tools come from ``vdc_testing.rostools``.
 """
 
 import os

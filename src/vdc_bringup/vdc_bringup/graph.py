@@ -44,7 +44,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from vdc_common.modes import Mode
-from vdc_common.param_files import parse_value
 from vdc_experiments import config
 
 NODES = {
@@ -425,20 +424,6 @@ def launch_realtime_file(realtime: str, config_dir: Path | str) -> str:
 def launch_required_subscribers(record: str) -> list[str]:
     """The launch file's ``required_subscribers`` from its ``record`` argument text."""
     return required_subscribers(launch_bool('record', record))
-
-
-def launch_number(text: str) -> float | str:
-    """A numeric launch argument as the float the nodes take: ``5e1``, ``120``, ``2.5``.
-
-    launch_ros reads a substitution's text with plain PyYAML (YAML 1.1), which takes
-    ``5e1`` for a string, so the node refused ``duration:=5e1``; the project's loader
-    (``vdc_common.param_files``) reads it as people type it. Text that is no number stays
-    text, for the node to refuse naming the parameter.
-    """
-    value = parse_value(text)
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
-    return text
 
 
 def start_lockstep(law: str, duration: float, log_dir: Path, bag: Path | None,
