@@ -8,7 +8,7 @@ hardware_bridge:
     local_port: 47001               # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
     sample_timeout: 1.0             # [s] a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
-    first_sample_timeout: 1.0       # [s] a rig's board streams before the bridge starts: its first sample is as late as any; the emulator, started with the bridge, gets longer (vdc_bringup.graph.bridge_target_parameters)
+    first_sample_timeout: 1.0       # [s] estimate: a rig's board streams before the bridge starts: its first sample is as late as any; the emulator, started with the bridge, gets longer (vdc_bringup.graph.bridge_target_parameters)
     autostart: true                 # [-] as ros2 run users expect
     # lock-step: subscriber counts to wait for before the first sample, besides the controller
     # and the trajectory; = vdc_bringup.graph.required_subscribers(False), no recorder
