@@ -7,12 +7,12 @@ hardware_bridge:
     target_port: 47002              # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     local_port: 47001               # estimate: free UDP port, documented in the protocol (docs/bridge.md)
     late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
-    sample_timeout: 1.0             # [s] a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
+    sample_timeout: 1.0             # [s] design: a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
     first_sample_timeout: 1.0       # [s] estimate: a rig's board streams before the bridge starts: its first sample is as late as any; the emulator, started with the bridge, gets longer (vdc_bringup.graph.bridge_target_parameters)
-    autostart: true                 # [-] as ros2 run users expect
+    autostart: true                 # [-] design: configure + activate at start-up, as ros2 run users expect; false under a lifecycle manager
     # lock-step: subscriber counts to wait for before the first sample, besides the controller
     # and the trajectory; = vdc_bringup.graph.required_subscribers(False), no recorder
-    required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] = vdc_bringup.graph.required_subscribers(False)
+    required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] design: = vdc_bringup.graph.required_subscribers(False)
     calibration:
       counts_per_rev: 4096          # [-] thesis 4.1: 12-bit encoder
       zero_offset: 0                # [-] estimate: the emulator zeroes at theta = 0; set from the rig's homing
@@ -23,7 +23,7 @@ hardware_bridge:
       a_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
       b_offset: 0.0                 # [Pa] datasheet Trafag NAH 8253
     safety:
-      command_timeout: 0.02         # [s] 0 V within 20 ms of the last valid command
+      command_timeout: 0.02         # [s] design: 0 V within 20 ms of the last valid command (docs/faults.md)
       voltage_limit: 10.0           # [V] datasheet 4WRPEH: +-10 V input
       supply_pressure_max: 2.2e+7   # [Pa] estimate: 10 bar above the 210 bar relief (plant.yaml)
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min

@@ -7,5 +7,5 @@
 # vdc_ros_common.params.declare_common.
 /**:
   ros__parameters:
-    mode: lockstep                  # lockstep (simulated time, /clock) | realtime (wall clock)
+    mode: lockstep                  # [-] design: lockstep (simulated time, /clock) | realtime (wall clock)
     control_period: 0.001           # [s] thesis 4.1: 1 ms sample time (dSPACE)

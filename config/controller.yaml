@@ -1,7 +1,7 @@
 # Control laws: vdc_controller. SI units. Every value names its source.
 vdc_controller:
   ros__parameters:
-    law: vdc_bsi                    # [-] the default law; a launch or run chooses its own (law:=)
+    law: vdc_bsi                    # [-] design: the default law, the thesis's VDC + BSI; a launch or run chooses its own (law:=)
     bsi_placement: motion           # valve (thesis App. C/D) | motion: docs/results.md "Against the rig" (placement comparison)
     valve_bsi_lambda: 0.6           # [1/s] Table 4.1 lambda of VDC + backlash inverse (valve placement)
     pid:
@@ -74,11 +74,11 @@ vdc_controller:
       decimation: 10                # [-] estimate: 100 Hz updates, the filtered signals carry nothing faster
       prior_std: [0.1, 0.5, 0.5, 0.5]  # [-] estimate: 1 sigma of J, mgl, T_C, b / nominal; J follows from the masses (Table B.1, 1.3), so on the thesis sine, where only mgl - J is excited, J stays near it (at 0.5 it ran to its 0.2x bound)
       torque_noise_std: 60.0        # [N m] estimate: the filtered residual is correlated over ~0.3 s, so 60 rather than its 13 N m rms (docs/derivations.md)
-      hydraulics: true              # [-] identify the valve gain k, 1/beta and the gap ratio g from the pressure force (identification.HydraulicIdentifier)
+      hydraulics: true              # [-] design: identify the valve gain k, 1/beta and the gap ratio g from the pressure force (identification.HydraulicIdentifier)
       hydraulic_prior_std: [0.3, 0.3, 0.5]  # [-] estimate: 1 sigma of k (a servo valve's rated-flow spread), 1/beta (air content) and g (the inverse's gap error)
       flow_noise_std: 1.0e-4        # [m^2/s] estimate: chosen on the robustness matrix (at 2e-5, the residual's level, g and 1/beta traded on sin(3t)'s gap cells); checked on its held-out cells (docs/derivations.md)
     supervisor:
-      stale_timeout: 0.02           # [s] no encoder or pressure message for 20 ms -> 0 V
+      stale_timeout: 0.02           # [s] design: no encoder or pressure message for 20 ms -> 0 V (docs/faults.md)
       check_period: 0.002           # [s] estimate: age check every 2 periods; reaction <= 22 ms
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, 32 deg below the thesis sine (4.9)
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, 38 deg above the thesis sine (4.9)

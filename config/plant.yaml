@@ -11,7 +11,7 @@ hydraulic_plant_sim:
       # and the trajectory it always waits for; real time: without the /clock entries); the
       # graph without a recorder (vdc_bringup.graph.required_subscribers(False)). To record
       # from the first tick see docs/node_graph.md.
-      required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] lock-step: the graph and the launch file give the list, vdc_bringup.graph.required_subscribers
+      required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] design: lock-step; the graph and the launch file give the list, vdc_bringup.graph.required_subscribers
     supply_pressure: 1.0e+7          # [Pa] estimate: 100 bar, a common lab HPU setting; thesis 4.1 measures p_s but gives no value
     tank_pressure: 0.0              # [Pa] thesis 4.1: tank pressure assumed 0 bar
     atmospheric_pressure: 1.013e+5   # [Pa] standard atmosphere (gauge to absolute)

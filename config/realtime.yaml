@@ -19,7 +19,7 @@ hydraulic_plant_sim:
     realtime.cpu_latency: 0         # [us] estimate, measured (bench_realtime.py): idle CPUs poll (PM QoS; cyclictest's default)
     realtime.priority: 50           # [-] SCHED_FIFO; estimate: ros2_control controller_manager's default thread_priority 50
     realtime.cpu_affinity: '0'      # [-] estimate, measured (bench_realtime.py): the loop's two ends on a core each (controller on 1); on a rig, an isolated core (docs/realtime.md)
-    realtime.spin_margin: 0.0       # [s] measured (bench_stop.py): no busy-wait at SCHED_FIFO; 0.3 ms per tick took 23 % of CPU 0 from every normal-priority process (docs/realtime.md)
+    realtime.spin_margin: 0.0       # [s] design, measured (bench_stop.py): no busy-wait at SCHED_FIFO; 0.3 ms per tick took 23 % of CPU 0 from every normal-priority process (docs/realtime.md)
     realtime.gc_freeze: true        # [-] estimate: measured, bench_realtime.py (header)
     realtime.lock_memory: true      # [-] estimate: ros2_control's lock_memory; no page faults in the loop
 hardware_bridge:

@@ -4,9 +4,9 @@ trajectory_gen:
   ros__parameters:
     profile: sine                   # thesis (4.9)
     lookahead: 1                    # [ticks] estimate: one tick ahead saves the controller a DDS hop (bench_lockstep)
-    duration: 0.0                   # [s] the plant's duration, so no reference follows the last tick; 0 = unbounded
+    duration: 0.0                   # [s] design: the plant's duration, so no reference follows the last tick; 0 = unbounded
     check_horizon: 300.0            # [s] estimate: start-up limit scan of an unbounded run, 5 sine periods of (4.9) and the chirp's sweep
-    required_subscribers: ['reference=1']  # [topic=count] the controller's subscription; vdc_bringup.graph gives the list
+    required_subscribers: ['reference=1']  # [topic=count] design: the controller's subscription; vdc_bringup.graph gives the list
     limits:
       angle_min: -0.52359878        # [rad] estimate: soft limit -30 deg, as controller.yaml supervisor.angle_min
       angle_max: 1.04719755         # [rad] estimate: soft limit 60 deg, as controller.yaml supervisor.angle_max

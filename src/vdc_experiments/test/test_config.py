@@ -9,7 +9,7 @@ import pytest
 from trajectory_gen import ThesisSine
 from vdc_experiments import config
 
-SOURCE = re.compile(r'#.*(Table|thesis|datasheet|estimate|Appendix|\(\d\.\d+\)|standard|issue|'
+SOURCE = re.compile(r'#.*(Table|thesis|datasheet|estimate|Appendix|\(\d\.\d+\)|standard|design|'
                     r'README)', re.IGNORECASE)
 
 
