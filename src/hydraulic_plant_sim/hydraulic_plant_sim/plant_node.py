@@ -351,8 +351,12 @@ class PlantSimNode(RangedParameters, Node):
                     held = self.deadman_log.admit(now)
                     if held is not None:
                         self.get_logger().warning(text + self.deadman_log.suffix(held))
+                    # With the tick's interval: the tick before this one was the last
+                    # inside the timeout (age - interval), however late this one came.
                     self.diagnostics.publish(diagnostics.WARN, text,
-                                             {'command age [s]': age, **self.counters()})
+                                             {'command age [s]': age,
+                                              'tick interval [s]': elapsed,
+                                              **self.counters()})
             else:
                 self.diagnostics.publish(diagnostics.OK, 'valid commands again',
                                          self.counters())

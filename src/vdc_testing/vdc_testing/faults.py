@@ -567,7 +567,15 @@ def plant_faults(tmp: Path) -> list[FaultResult]:
 
 # ----------------------------------------------------------------------------- graph
 def killed_controller(tmp: Path) -> list[FaultResult]:
-    """SIGKILL the controller of a running real-time graph; the plant's dead-man acts."""
+    """SIGKILL the controller of a running real-time graph; the plant's dead-man acts.
+
+    The plant applies the dead-man on its 1 kHz tick: 0 V from the first tick at which the
+    last valid command is older than the timeout, never at an earlier one (the tick before
+    it, ``age - tick interval``, was inside the timeout). That holds however late the tick
+    comes; how late it comes is the host's: at normal priority on a host 3.8x slower than
+    this one, 0 V came at a command age of 39 ms. The age is reported, and bounded by the
+    timeout plus ``SLACK`` where the loop runs as on a rig (``test_bridge.py``).
+    """
     probe = Probe(watch=('valve_command', 'diagnostics'), latest=('valve_command',))
     g = graph.start_realtime('vdc_bsi', 0.0, tmp / 'logs_killed', None)
     try:
@@ -583,13 +591,19 @@ def killed_controller(tmp: Path) -> list[FaultResult]:
         g.processes['controller'].wait(timeout=5.0)
         last = probe.rx['valve_command'].last()[0]
         hit = probe.diagnostic(last, 'hydraulic_plant_sim', 'dead-man')
-        age = float(status_values(hit[1]).get('command age [s]', 'nan')) if hit else None
+        values = status_values(hit[1]) if hit else {}
+        age = float(values['command age [s]']) if hit else None
+        interval = float(values.get('tick interval [s]', 'nan'))
+        timeout = LIMITS.command_timeout
+        # 0 V at the first tick past the timeout: not before it, and not a tick later
+        first_tick = age is not None and timeout < age and age - interval <= timeout
+        before = None if age is None else age - interval
         return [FaultResult(
             'controller process SIGKILLed mid-run', 'plant_sim',
-            'dead-man: 0 V applied within the timeout', age,
-            'control; the arm holds at 0 V (closed centre)',
-            age is not None and age <= LIMITS.command_timeout + SLACK,
-            f'last valid command age when 0 V applied {ms(age)}; kill -> report '
+            'dead-man: 0 V from the first tick past the timeout', age,
+            'control; the arm holds at 0 V (closed centre)', first_tick,
+            f'last valid command age when 0 V applied {ms(age)}, {ms(before)} at the tick '
+            f'before; kill -> report '
             f'{ms(None if hit is None else hit[0] - t_kill)}'
             + ('' if hit else '; plant log:\n' + g.tail('plant')))]
     finally:
