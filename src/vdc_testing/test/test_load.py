@@ -1,5 +1,6 @@
 import os
 import time
+from pathlib import Path
 
 from vdc_testing.load import BackgroundLoad
 
@@ -7,6 +8,28 @@ from vdc_testing.load import BackgroundLoad
 def cpu_seconds_of_children() -> float:
     times = os.times()
     return times.children_user + times.children_system
+
+
+def cores_available() -> float:
+    """The cores this process may use: its affinity, capped by a cgroup v1 CPU quota.
+
+    (``tools/slowhost`` emulates a slower host by such a quota: the processes then get a
+    share of the cores, not slower ones.)
+    """
+    cores = float(len(os.sched_getaffinity(0)))
+    for line in Path('/proc/self/cgroup').read_text().splitlines():
+        _, controllers, path = line.split(':', 2)
+        if 'cpu' not in controllers.split(','):
+            continue
+        group = Path('/sys/fs/cgroup/cpu') / path.lstrip('/')
+        try:
+            quota = int((group / 'cpu.cfs_quota_us').read_text())
+            period = int((group / 'cpu.cfs_period_us').read_text())
+        except (OSError, ValueError):
+            continue
+        if quota > 0:
+            cores = min(cores, quota / period)
+    return cores
 
 
 def test_the_load_keeps_the_cores_busy_and_ends_by_itself():
@@ -19,8 +42,9 @@ def test_the_load_keeps_the_cores_busy_and_ends_by_itself():
     assert all(not p.is_alive() for p in load.processes)
     assert all(p.exitcode == 0 for p in load.processes)
     assert elapsed < 15.0
-    # Two busy loops for 1.5 s: about 3 s of CPU (less if the machine was shared).
-    assert cpu_seconds_of_children() - before > 1.0
+    # Two busy loops for 1.5 s: about 3 s of CPU on two free cores (less if the machine was
+    # shared); at least a third of what the cores this process may use give in 1.5 s.
+    assert cpu_seconds_of_children() - before > 1.5 * min(2.0, cores_available()) / 3.0
     load.stop()
 
 
