@@ -39,7 +39,7 @@ def run_graph(tmp: Path, law: str, name: str, **kwargs: object) -> Path:
     bag = tmp / name
     g = graph.start_lockstep(law, DURATION, tmp / f'logs_{name}', bag, **kwargs)
     try:
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         codes = g.stop()
     assert all(code == 0 for code in codes.values()), (codes, {
@@ -198,7 +198,7 @@ def test_lock_step_without_recorder_starts_and_completes(tmp_path):
     g = graph.start_lockstep('vdc_bsi', DURATION, tmp_path / 'logs', bag=None)
     try:
         assert 'recorder' not in g.processes
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         codes = g.stop()
     assert all(code == 0 for code in codes.values()), (codes, {
@@ -257,7 +257,7 @@ def test_two_lock_step_graphs_at_once_in_two_namespaces(tmp_path):
               for ns in ('/arm1', '/arm2')}
     try:
         for g in graphs.values():
-            assert g.supervise('plant', timeout=180.0) == 0, g.tail('plant')
+            assert g.supervise('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         codes = {ns: g.stop() for ns, g in graphs.items()}
     for ns, g in graphs.items():
@@ -286,7 +286,7 @@ def test_the_graph_ends_with_the_run(tmp_path):
     """Issue 13, defect 5: the plant's exit ends the graph; every node then stops cleanly."""
     g = graph.start_lockstep('vdc', 0.5, tmp_path / 'logs', tmp_path / 'bag')
     try:
-        assert g.supervise('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.supervise('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         codes = g.stop()
     assert codes == dict.fromkeys(('recorder', 'controller', 'trajectory', 'plant'), 0), codes
@@ -299,8 +299,11 @@ def test_a_node_that_fails_at_start_ends_the_graph_with_its_error(tmp_path):
     started = time.monotonic()
     try:
         with pytest.raises(graph.GraphError, match='controller exited with code 2') as err:
-            g.supervise('plant', timeout=120.0)
-        assert time.monotonic() - started < 30.0
+            g.supervise('plant', timeout=graph.RUN_TIMEOUT)
+        # at once, not with the run: the plant is still there, waiting for its controller
+        assert g.processes['plant'].poll() is None, g.tail('plant')
+        assert 'run complete' not in g.logs['plant'].read_text(errors='replace')
+        print(f'controller exit -> graph error {time.monotonic() - started:.1f} s after start')
         assert 'no_such_law' in str(err.value)  # the node's own message comes with it
     finally:
         codes = g.stop()
@@ -315,7 +318,7 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     bag = tmp_path / 'rt'
     g = graph.start_realtime('vdc', 6.0, tmp_path / 'logs_rt', bag)
     try:
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         g.stop()
     log = bagio.read_run(bag)

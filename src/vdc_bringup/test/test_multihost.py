@@ -209,7 +209,8 @@ def recorded(bag: Path) -> int:
     return count
 
 
-def finish(g: graph.Graph, last: str, bag: Path, timeout: float = 180.0) -> None:
+def finish(g: graph.Graph, last: str, bag: Path, timeout: float = graph.RUN_TIMEOUT
+           ) -> None:
     """Wait for ``last`` to complete and the recorder to drain, stop every node (all exit 0).
 
     A recorder starved of CPU lags the run (by over a second under load here); stopped
@@ -372,7 +373,7 @@ def test_real_time_across_two_hosts_records_everything_published(hosts, tmp_path
     except BaseException:
         g.stop()
         raise
-    finish(g, 'emulator', bag, timeout=60.0)
+    finish(g, 'emulator', bag)
     # Everything the rig host published reached the control host's recorder, in order:
     # the bridge's last status (after the target stopped) counts what it published.
     statuses = sorted((m for _, m in bagio.topic_messages(bag, 'bridge_status')),

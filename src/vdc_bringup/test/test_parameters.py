@@ -61,7 +61,7 @@ def int_bag(tmp_path_factory):
             tmp / 'logs')
         assert '-p' in g.processes['plant'].args and 'sim.duration:=2' in \
             g.processes['plant'].args, g.processes['plant'].args
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant', 40)
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant', 40)
     finally:
         codes = g.stop()
     assert all(code == 0 for code in codes.values()), (codes, {

@@ -48,7 +48,7 @@ def test_lockstep_plant_publishes_joint_states_and_its_urdf(tmp_path):
     bag = tmp_path / 'bag'
     g = graph.start_lockstep('vdc_bsi', DURATION, tmp_path / 'logs', bag)
     try:
-        assert g.supervise('plant', timeout=180.0) == 0, g.tail('plant')
+        assert g.supervise('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         codes = g.stop()
     assert all(c == 0 for c in codes.values()), codes
@@ -66,7 +66,7 @@ def test_lockstep_bridge_publishes_joint_states_without_velocity_and_effort(tmp_
     bag = tmp_path / 'bag'
     g = graph.start_bridge('vdc_bsi', DURATION, tmp_path / 'logs', bag, ports=session_pair(110))
     try:
-        assert g.supervise('emulator', timeout=180.0) == 0, g.tail('emulator')
+        assert g.supervise('emulator', timeout=graph.RUN_TIMEOUT) == 0, g.tail('emulator')
         time.sleep(1.0)  # the last samples reach the recorder
     finally:
         g.stop()

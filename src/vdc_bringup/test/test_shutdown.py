@@ -170,7 +170,7 @@ def test_replay_into_a_recorder_survives_a_double_ctrl_c(tmp_path):
     original = tmp_path / 'original'
     g = graph.start_lockstep('vdc_bsi', 3.0, tmp_path / 'logs_original', original)
     try:
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         g.stop()
     replayed = tmp_path / 'replayed'

@@ -37,7 +37,7 @@ def bag(tmp_path_factory):
         g = graph.start_lockstep('toy_p', DURATION, tmp / 'logs', path,
                                  controller_params={'plugins': ['toy_law']})
         try:
-            assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+            assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
         finally:
             codes = g.stop()
     assert all(code == 0 for code in codes.values()), (codes, {

@@ -65,6 +65,11 @@ NODES = {
 #: a bag and tearing rclpy down takes several seconds; a node that hangs is still killed.
 STOP_TIMEOUT = 20.0
 
+#: A guard for a short run of the graph (a few seconds of lock-step or real time) to end by
+#: itself [s]: a 2 s lock-step run with a recorder took 25 s on a host 3.8x slower than this
+#: one, start-up included; the guard only ends a run that hangs.
+RUN_TIMEOUT = 300.0
+
 
 class GraphError(RuntimeError):
     """A node could not be started or did not finish as expected."""

@@ -504,13 +504,13 @@ def test_same_controller_on_simulator_and_on_emulator_through_the_bridge(tmp_pat
     duration = 3.0
     g = graph.start_lockstep('vdc_bsi', duration, tmp_path / 'logs_sim', tmp_path / 'sim')
     try:
-        assert g.wait('plant', timeout=120.0) == 0, g.tail('plant')
+        assert g.wait('plant', timeout=graph.RUN_TIMEOUT) == 0, g.tail('plant')
     finally:
         g.stop()
     g = graph.start_bridge('vdc_bsi', duration, tmp_path / 'logs_br', tmp_path / 'br',
                            ports=ports(46))
     try:
-        assert g.wait('emulator', timeout=120.0) == 0, g.tail('emulator')
+        assert g.wait('emulator', timeout=graph.RUN_TIMEOUT) == 0, g.tail('emulator')
         time.sleep(0.5)
     finally:
         codes = g.stop()
@@ -538,7 +538,7 @@ def test_packet_loss_is_survived_and_shows_in_the_status(tmp_path, loss):
     g = graph.start_bridge('vdc_bsi', 6.0, tmp_path / 'logs', bag, mode='realtime', loss=loss,
                            ports=ports(47 if loss < 0.05 else 48), realtime=True)
     try:
-        assert g.wait('emulator', timeout=60.0) == 0, g.tail('emulator')
+        assert g.wait('emulator', timeout=graph.RUN_TIMEOUT) == 0, g.tail('emulator')
         time.sleep(0.5)
     finally:
         g.stop()
@@ -854,7 +854,7 @@ def test_lock_step_bridge_stamps_are_the_simulated_time_it_publishes(tmp_path):
     bag = tmp_path / 'bag'
     g = graph.start_bridge('vdc_bsi', duration, tmp_path / 'logs', bag, ports=ports(53))
     try:
-        assert g.wait('emulator', timeout=120.0) == 0, g.tail('emulator')
+        assert g.wait('emulator', timeout=graph.RUN_TIMEOUT) == 0, g.tail('emulator')
         time.sleep(0.5)
     finally:
         codes = g.stop()
