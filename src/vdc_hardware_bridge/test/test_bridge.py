@@ -317,11 +317,6 @@ def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, co
         state.update(counts=counts, codes=codes)
         status_after(status, len(status), lambda s: s.faults != 0, 'the fault latched')
         t_fault = state['fault_sent']
-        zero = next(c for _, c in target.since(0.0)
-                    if sent_at(c) >= t_fault and c.voltage == 0.0)
-        print(f'{label}: fault sample sent -> 0 V datagram sent '
-              f'{(sent_at(zero) - t_fault) * 1e3:.1f} ms')
-        assert sent_at(zero) - t_fault <= 0.002 + SLACK
         refused = clear()  # the cause is still there
         assert not refused.success
         state.update(counts=COUNTS_12DEG, codes=GOOD_CODES)  # the cause goes; still latched
@@ -329,8 +324,6 @@ def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, co
         accepted = status_after(status, n, what='a status').samples_accepted
         status_after(status, n, lambda s: s.samples_accepted > accepted + 50, 'good samples')
         t1 = time.monotonic()
-        held = [c for _, c in target.since(0.0) if t_fault <= sent_at(c) <= t1]
-        assert len(held) > 50  # the commands kept coming: every one of them held at 0 V
         done = clear()
         assert done.success, done.message
         t2 = time.monotonic()
@@ -339,8 +332,17 @@ def test_fault_latches_until_cleared_through_the_service(bridge_alone, label, co
     finally:
         commands.stop()
         samples.stop()
-    assert all(c.voltage == 0.0 for _, c in target.since(0.0) if sent_at(zero) <= sent_at(c)
-               <= t1)
+    # From the fault sample to the clear: the commands kept coming, answered with 0 V from
+    # the latch on (the first 0 V after the last 2 V), and the latch came at once.
+    held = [c for _, c in target.since(0.0) if t_fault <= sent_at(c) <= t1]
+    assert len(held) > 50
+    last_open = max((i for i, c in enumerate(held) if c.voltage != 0.0), default=-1)
+    assert last_open < len(held) - 50, 'a command went through the latch'
+    latch = held[last_open + 1]
+    print(f'{label}: fault sample sent -> 0 V datagram sent '
+          f'{(sent_at(latch) - t_fault) * 1e3:.1f} ms, then {len(held) - last_open - 1} '
+          f'datagrams at 0 V until clear_fault')
+    assert sent_at(latch) - t_fault <= 0.002 + SLACK
     status_after(status, len(status), lambda s: s.faults == 0, 'the fault cleared')
 
 
