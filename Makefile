@@ -82,6 +82,7 @@ bench: ros
 	tools/rosenv $(PY) bench/bench_recorder.py
 	tools/rosenv $(PY) bench/bench_bridge.py
 	tools/rosenv $(PY) bench/bench_bridge_loop.py
+	tools/rosenv $(PY) bench/bench_bridge_loss.py
 
 clean:
 	rm -rf results .pytest_cache .ruff_cache build install log

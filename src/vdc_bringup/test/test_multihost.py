@@ -365,7 +365,9 @@ def test_real_time_across_two_hosts_records_everything_published(hosts, tmp_path
         start_control_host(hosts, g, logs, bag, law, Mode.REALTIME, duration)
         g.start('bridge', hosts.command(hosts.rig, graph.node_command(
             'bridge', {'mode': Mode.REALTIME})), logs)
-        time.sleep(2.0)  # discovery across the link before the samples flow
+        # the nodes up and the recorder subscribed across the link, then the samples flow
+        graph.wait_until_started(g, graph.realtime_started(controller=True, recorder=True))
+        time.sleep(2.0)  # the bridge's writers match those subscriptions (no log shows it)
         g.start('emulator', hosts.command(hosts.rig, graph.emulator_command(
             Mode.REALTIME, duration)), logs)
         assert_in_namespaces(hosts, g, {**{n: hosts.control for n in CONTROL_NODES},

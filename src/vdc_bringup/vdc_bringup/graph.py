@@ -582,7 +582,51 @@ def start_bridge(law: str, duration: float, log_dir: Path, bag: Path | None,
         'required_subscribers': required or ['encoder=0'], **loop}, ros_args=ns,
         realtime=realtime), log_dir)
     if not lockstep:
-        time.sleep(2.0)  # discovery before the samples flow
+        # The real-time bridge publishes what comes from the first sample on, with no start
+        # gate: the target starts once the nodes are up (seconds on a slow host), and, with
+        # a bag, once the recorder subscribes to the bridge's topics.
+        wait_until_started(graph, realtime_started(controller, bag is not None))
+        time.sleep(2.0)  # the bridge's writers match those subscriptions (no log shows it)
     graph.start('emulator', fifo_prefix(TARGET_PRIORITY if realtime else 0)
                 + emulator_command(mode, duration, ports[0], ports[1], loss), log_dir)
     return graph
+
+
+def realtime_started(controller: bool, recorder: bool) -> dict[str, tuple[str, ...]]:
+    """The log lines that show a real-time bridge graph's nodes up, by process name.
+
+    The controller and the trajectory log their law or profile once they subscribe; the
+    bridge its mode once it starts, and it creates its publishers when it configures; the
+    recorder names each topic it subscribes to, once it has seen a publisher of it.
+    """
+    lines: dict[str, tuple[str, ...]] = {'bridge': ('configured: UDP open',),
+                                         'trajectory': (' reference, ',)}
+    if controller:
+        lines['controller'] = ('law ',)
+    if recorder:
+        lines['recorder'] = tuple(f'recording {topic} [' for topic in (
+            '/encoder', '/pressures', '/bridge_status'))
+    return lines
+
+
+def wait_until_started(graph: Graph, lines: dict[str, tuple[str, ...]],
+                       timeout: float = RUN_TIMEOUT) -> None:
+    """Wait until each process's log has its ``lines`` (or the process has exited).
+
+    A process that exits is left to the caller (``Graph.supervise`` names it);
+    ``timeout`` only guards against a start that hangs.
+
+    Raises:
+        GraphError: on timeout, with the tail of the log that lacks a line.
+    """
+    deadline = time.monotonic() + timeout
+    for name, texts in lines.items():
+        proc = graph.processes[name]
+        while proc.poll() is None:
+            log = graph.logs[name].read_text(errors='replace')
+            if all(text in log for text in texts):
+                break
+            if time.monotonic() >= deadline:
+                raise GraphError(f'{name} did not start within {timeout:g} s (waiting for '
+                                 f'{texts}):\n' + graph.tail(name))
+            time.sleep(0.1)
