@@ -209,7 +209,8 @@ def recorded(bag: Path) -> int:
     return count
 
 
-def finish(g: graph.Graph, last: str, bag: Path, timeout: float = 180.0) -> None:
+def finish(g: graph.Graph, last: str, bag: Path, timeout: float = graph.RUN_TIMEOUT
+           ) -> None:
     """Wait for ``last`` to complete and the recorder to drain, stop every node (all exit 0).
 
     A recorder starved of CPU lags the run (by over a second under load here); stopped
@@ -364,7 +365,9 @@ def test_real_time_across_two_hosts_records_everything_published(hosts, tmp_path
         start_control_host(hosts, g, logs, bag, law, Mode.REALTIME, duration)
         g.start('bridge', hosts.command(hosts.rig, graph.node_command(
             'bridge', {'mode': Mode.REALTIME})), logs)
-        time.sleep(2.0)  # discovery across the link before the samples flow
+        # the nodes up and the recorder subscribed across the link, then the samples flow
+        graph.wait_until_started(g, graph.realtime_started(controller=True, recorder=True))
+        time.sleep(2.0)  # the bridge's writers match those subscriptions (no log shows it)
         g.start('emulator', hosts.command(hosts.rig, graph.emulator_command(
             Mode.REALTIME, duration)), logs)
         assert_in_namespaces(hosts, g, {**{n: hosts.control for n in CONTROL_NODES},
@@ -372,7 +375,7 @@ def test_real_time_across_two_hosts_records_everything_published(hosts, tmp_path
     except BaseException:
         g.stop()
         raise
-    finish(g, 'emulator', bag, timeout=60.0)
+    finish(g, 'emulator', bag)
     # Everything the rig host published reached the control host's recorder, in order:
     # the bridge's last status (after the target stopped) counts what it published.
     statuses = sorted((m for _, m in bagio.topic_messages(bag, 'bridge_status')),
