@@ -17,6 +17,7 @@ if not os.environ.get('CI'):
 from vdc_bags import bagio  # noqa: E402
 from vdc_bringup import graph  # noqa: E402
 from vdc_experiments import analyze  # noqa: E402
+from vdc_testing import rostools  # noqa: E402
 
 pytestmark = pytest.mark.ros
 DURATION = 3.0  # two MCAP chunks (about 1 MiB each): one survives a cut
@@ -205,14 +206,10 @@ def test_replay_that_waits_for_subscribers_says_for_which(recorded, tmp_path):
     assert 'replay started' not in log, log
 
 
-def ros2_cli() -> str:
-    """The ``ros2`` command (the real ros2cli), as a user types it."""
-    found = shutil.which('ros2')
-    if found is None:
-        if os.environ.get('CI'):
-            pytest.fail('ros2 (ros2cli) is not on PATH')
-        pytest.skip('needs the ros2 CLI on PATH')
-    return found
+def start_hz(g: graph.Graph, log_dir: Path) -> None:
+    """What a user types in a second terminal: the real ``ros2 topic hz /encoder``."""
+    rostools.require_tools()
+    g.start('hz', ['ros2', 'topic', 'hz', '/encoder'], log_dir, env=rostools.ros2_env())
 
 
 def test_a_lone_ros2_topic_hz_gets_its_topic_while_the_other_waits(recorded, tmp_path):
@@ -224,8 +221,7 @@ def test_a_lone_ros2_topic_hz_gets_its_topic_while_the_other_waits(recorded, tmp
     try:
         assert g.wait_for_log('replay', 'waiting for subscribers', timeout=120.0), \
             g.tail('replay')
-        # What a user types in a second terminal.
-        g.start('hz', [ros2_cli(), 'topic', 'hz', '/encoder'], tmp_path)
+        start_hz(g, tmp_path)
         assert g.wait_for_log('hz', 'average rate', timeout=120.0), (
             g.tail('hz'), g.tail('replay'))
         log = g.logs['replay'].read_text()
@@ -250,7 +246,7 @@ def test_a_topic_that_gets_its_subscriber_later_joins_the_replay(recorded, tmp_p
         'topics': ['/encoder', '/pressures']}), tmp_path)
     try:
         assert g.wait_for_log('replay', 'waiting for subscribers', timeout=120.0)
-        g.start('hz', [ros2_cli(), 'topic', 'hz', '/encoder'], tmp_path)
+        start_hz(g, tmp_path)
         assert g.wait_for_log('replay', 'replay started', timeout=120.0), g.tail('replay')
         # A recorder of /pressures alone comes later: the topic then joins.
         g.start('recorder', graph.node_command('recorder', {

@@ -123,6 +123,10 @@ def test_an_echo_first_and_the_controller_5_s_late_still_runs(tmp_path):
         g.start('trajectory', graph.node_command(
             'trajectory', {'duration': duration}, use_sim_time=True), logs)
         g.start('plant', graph.node_command('plant', {'sim.duration': duration}), logs)
+        # The plant is up and waits (however long its start took on this host); the
+        # controller then comes 5 s late.
+        assert g.wait_for_log('plant', 'waiting for: controller', timeout=300.0), \
+            g.tail('plant')
         time.sleep(5.0)
         assert not echo.stamps('encoder') or echo.stamps('encoder') == [0], \
             'the plant ran without a controller'

@@ -227,8 +227,13 @@ class Graph:
     group: bool = False
     pgid: int | None = None
 
-    def start(self, name: str, cmd: list[str], log_dir: Path) -> None:
-        """Start one process; stdout and stderr go to ``log_dir/<name>.log``."""
+    def start(self, name: str, cmd: list[str], log_dir: Path,
+              env: dict[str, str] | None = None) -> None:
+        """Start one process; stdout and stderr go to ``log_dir/<name>.log``.
+
+        ``env``: its environment (default: this process's), e.g. the real tools' one
+        (``vdc_testing.rostools.ros2_env``) for a ``ros2`` command.
+        """
         log_dir.mkdir(parents=True, exist_ok=True)
         path = log_dir / f'{name}.log'
         handle = path.open('wb')
@@ -236,7 +241,8 @@ class Graph:
         if self.group:
             extra['process_group'] = 0 if self.pgid is None else self.pgid
         self.processes[name] = subprocess.Popen(cmd, stdout=handle, stderr=subprocess.STDOUT,
-                                                env=os.environ.copy(), **extra)
+                                                env=os.environ.copy() if env is None else env,
+                                                **extra)
         if self.group and self.pgid is None:
             self.pgid = self.processes[name].pid
         self.logs[name] = path

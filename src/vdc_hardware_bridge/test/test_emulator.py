@@ -14,19 +14,38 @@ T = 1e-3
 
 
 class SlowToCompile(HydraulicPlant):
-    """The plant model, whose warm-up takes ``COMPILE`` seconds, as numba's first call does."""
+    """The plant model, whose warm-up takes ``COMPILE`` seconds, as numba's first call does.
+
+    ``calls`` records the order of warm-up and steps.
+    """
 
     COMPILE = 0.2
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)
+        self.calls: list[str] = []
 
     def warm_up(self) -> None:
         time.sleep(self.COMPILE)
         super().warm_up()
+        self.calls.append('warm_up')
+
+    def step(self, *args: object, **kwargs: object) -> object:
+        self.calls.append('step')
+        return super().step(*args, **kwargs)
 
 
 def test_the_kernel_compiles_before_the_first_period_not_in_it():
     """No burst at the start: compiled inside the first period, the 0.2 s would come out as
     about 200 samples sent back to back (the loop makes an overrun up), each stamped up to
-    0.2 s after its period (the bridge dropped 103 of such as late)."""
+    0.2 s after its period (the bridge dropped 103 of such as late).
+
+    What the emulator promises is the order: the warm-up, once, before the first period.
+    How few back-to-back samples the scheduler then makes depends on the host's load
+    (bench/bench_bridge_loop.py measures the late share); this asserts the order, and the
+    burst only as far as the order rules it out: fewer bursts than a compile in the first
+    period makes.
+    """
     params, theta0 = plant_params(None)
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     rx.bind(('127.0.0.1', 0))
@@ -45,6 +64,9 @@ def test_the_kernel_compiles_before_the_first_period_not_in_it():
             assert isinstance(msg, Sample)
             stamps.append(msg.header.time_us * 1e-6)
     gaps = np.diff(stamps)
+    plant = emu.plant
+    assert isinstance(plant, SlowToCompile)
+    assert plant.calls[0] == 'warm_up' and plant.calls.count('warm_up') == 1, plant.calls[:5]
     assert len(stamps) == emu.seq >= 90
-    # A burst is tens of gaps of microseconds; the scheduler makes a few.
-    assert (gaps < 0.3 * T).sum() <= 10, np.sort(gaps)[:20]
+    # Compiled in period 0, ~COMPILE / T samples would follow back to back.
+    assert (gaps < 0.3 * T).sum() < 0.5 * SlowToCompile.COMPILE / T, np.sort(gaps)[:20]

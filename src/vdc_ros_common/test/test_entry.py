@@ -33,7 +33,8 @@ RUNNER = 'from vdc_ros_common.entry import held_main; ' \
 def start(tmp_path: Path, import_s: float, main_s: float, code: int) -> subprocess.Popen[str]:
     (tmp_path / 'slow_node.py').write_text(SLOW_MODULE)
     src = Path(__file__).resolve().parents[1]
-    env = {'PYTHONPATH': f'{tmp_path}:{src}', 'PATH': '/usr/bin:/bin'}
+    common = src.parent / 'vdc_common'  # entry's one dependency (vdc_common.process)
+    env = {'PYTHONPATH': f'{tmp_path}:{src}:{common}', 'PATH': '/usr/bin:/bin'}
     proc = subprocess.Popen([sys.executable, '-c', RUNNER, str(import_s), str(main_s),
                              str(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env)
