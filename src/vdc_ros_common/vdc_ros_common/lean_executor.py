@@ -1,4 +1,4 @@
-"""``LeanExecutor``: rclpy's single-threaded semantics over one cached wait set (issue 12).
+"""``LeanExecutor``: rclpy's single-threaded semantics over one cached wait set.
 
 rclpy's ``SingleThreadedExecutor`` rebuilds its wait set on every wakeup (an ``ExitStack``
 entering every handle, a new ``rcl_wait_set_t``) and runs each ready callback as a

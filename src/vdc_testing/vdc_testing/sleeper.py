@@ -47,7 +47,7 @@ class SleeperStats:
         period_max: its largest value [s].
         late_p99: 99th percentile of wakeup minus deadline [s].
         late_max: largest wakeup minus deadline [s].
-        over_3ms: intervals longer than 3 ms (issue 12's bound on the loop's period) [-].
+        over_3ms: intervals longer than 3 ms (the real-time loop's bound on its period) [-].
     """
 
     samples: int
