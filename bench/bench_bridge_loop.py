@@ -1,6 +1,6 @@
 """The real-time loop through the hardware bridge and the target emulator, idle and loaded.
 
-Issue 12's bridge goal: 0 dead-man events and at most 0.5 % late samples under the
+The bridge's goal: 0 dead-man events and at most 0.5 % late samples under the
 background load. Each row is a 20 s real-time run of ``vdc_bsi`` through
 ``vdc_bringup.graph.start_bridge`` (controller, trajectory, bridge, emulator; no recorder),
 side by side in one run: idle, then under ``vdc_testing.load``; at normal priority, then

@@ -1,6 +1,6 @@
 """Lock-step real-time factor of the full node graph at a 1 ms control period.
 
-Goals (issue 12): RTF >= 1.0 with recording and >= 2.0 without, on this 2-core machine.
+Goals: RTF >= 1.0 with recording and >= 2.0 without, on this 2-core machine.
 Runs the graph (plant, trajectory, controller with vdc_bsi) with and without the recorder,
 with each executor of ``vdc_common.realtime.EXECUTORS`` (``realtime.executor`` on every
 node), and with the loop composed in one process (``vdc_bringup.composed``: plant,

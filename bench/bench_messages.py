@@ -6,7 +6,7 @@ largest per-tick messages: building a message and publishing it, publishing the 
 message already serialized (``Publisher.publish(bytes)``), building it alone,
 deserializing it (what a subscription does before the callback), and serializing it.
 The ratio message / bytes is what a node would save by reading and writing the CDR bytes
-itself (issue 12: the next lever, not yet taken).
+itself (the next lever, not yet taken).
 """
 
 import sys

@@ -1,6 +1,6 @@
 """Real-time factor of the offline thesis experiment: the registered laws x 120 s at 1 ms.
 
-Goal (issue 2): >= 50x real time on this 2-core machine. Prints the figure for two worker
+Goal: >= 50x real time on this 2-core machine. Prints the figure for two worker
 processes (how ``make offline`` runs) and for one, measured side by side in this run.
 """
 

@@ -6,7 +6,7 @@ sample; the recorder records every topic. Each row is a
 run: idle and under the background load of ``vdc_testing.load`` (a busy loop per core and
 a memory stream, normal priority), adding one lever per row:
 
-1. rclpy's SingleThreadedExecutor at normal priority (the graph before issue 12);
+1. rclpy's SingleThreadedExecutor at normal priority (the suite's first real-time graph);
 2. its EventsExecutor (``realtime.executor: events``) for every node;
 3. the suite's LeanExecutor (``lean``, the default) for every node;
 4. the loop (plant, controller) at SCHED_FIFO 50, the others at normal priority;
@@ -18,7 +18,7 @@ a memory stream, normal priority), adding one lever per row:
    limit of 0 (idle CPUs poll), then also the plant polls its wait set (zero-timeout
    waits) for the last ``spin_margin`` before each tick, both loop processes on any CPU;
 7. rows 1 to 6 run on ``config/fastdds.xml`` without its writer entry (Fast DDS's 3 s
-   heartbeat, the profile until issue 12's ninth stop); then the profile as it is (every
+   heartbeat, the profile the suite had first); then the profile as it is (every
    writer's heartbeat every 100 ms);
 8. then ``config/realtime.yaml`` as it is: also the loop's two ends on a CPU each (plant on
    0, controller on 1, ``realtime.cpu_affinity``).
@@ -32,13 +32,12 @@ period is what the machine itself delivers; a loop cannot beat it.
 Rows 4 to 8 use the LeanExecutor.
 
 ``--rig`` runs only the acceptance's rows: the two floors and the rig configuration (row
-8), idle and under the load, for ``--duration`` s (60 s: issue 12's real-time criterion).
+8), idle and under the load, for ``--duration`` s (60 s: the real-time goal's length).
 
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
 how many of the plant's ticks the bag holds on /encoder, and how many of those the law ran
-on (a /controller_status with the sample's stamp). The goal
-(issue 12): period p50 1.000 ms +- 1 %, p99 <= 1.2 ms, max <= 3 ms, latency p99 <= 0.5 ms,
+on (a /controller_status with the sample's stamp). The goal: period p50 1.000 ms +- 1 %, p99 <= 1.2 ms, max <= 3 ms, latency p99 <= 0.5 ms,
 0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 4-6.
 """
 
@@ -117,7 +116,7 @@ def default_heartbeat_profile(out: Path) -> Path:
     """``config/fastdds.xml`` without its default data_writer entry, written to ``out``.
 
     The writers then have Fast DDS's own timing (a heartbeat every 3 s), as the suite's
-    profile had until issue 12's ninth stop; everything else (UDP only, 4 MiB buffers) is
+    profile had first; everything else (UDP only, 4 MiB buffers) is
     the same.
     """
     ns = 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'
@@ -208,7 +207,7 @@ def measure(tmp: Path, lever: Lever, duration: float = DURATION) -> dict[str, fl
 
 
 def meets(r: dict[str, float]) -> bool:
-    """Issue 12's real-time goal."""
+    """The real-time goal."""
     return (abs(r['period_p50'] - 1e-3) <= 1e-5 and r['period_p99'] <= 1.2e-3
             and r['period_max'] <= 3e-3 and r['latency_p99'] <= 0.5e-3 and r['deadman'] == 0
             and r['encoder'] == r['ticks'] and r['status'] == r['ticks'])

@@ -124,7 +124,7 @@ def writers(tmp: Path) -> tuple[float, float]:
     return rosbags_rate, mcap_rate
 
 
-GOAL = 20000.0  # [msg/s] issue 12
+GOAL = 20000.0  # [msg/s] the recorder's goal
 
 
 #: The kernel's default socket buffers: Fast DDS's builtin UDP transport without the

@@ -1,11 +1,11 @@
-"""Message-by-message comparison of two lock-step bags of the same run (issue 10 acceptance).
+"""Message-by-message comparison of two lock-step bags of the same run.
 
     .venv/bin/python tools/compare_bags.py OLD_BAG NEW_BAG
 
 * ``encoder``, ``pressures``, ``reference``, ``valve_command`` and ``/clock``: the serialized
   messages must be byte-identical, in the same order.
 * ``controller_status``: decoded with each bag's own message definition and compared value by
-  value (exact float equality, NaN equal to NaN). A bag from before issue 10 has one field
+  value (exact float equality, NaN equal to NaN). An older bag has one field
   per VDC/PID term and a numeric ``law`` code; a newer one has ``term_names/term_values``. Old
   fields map to terms by name (``theta_b[i]`` -> ``theta_b_<i+1>``, ``estimates[i]`` ->
   ``estimate_<name>``); every finite old value must reappear, and every new term must have

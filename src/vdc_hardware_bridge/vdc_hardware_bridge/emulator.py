@@ -21,7 +21,7 @@ Modes:
   dropped as late. Skipping overrun periods instead, as a board's timer would, was tried:
   at normal priority under a background load the loop then slept through 29-65 % of its
   periods and in 2 of 3 runs applied few of the commands, where making them up keeps it at
-  1 kHz (docs/benchmarks.md, seventh stop).
+  1 kHz (docs/benchmarks.md, bench_bridge_loop.py).
 * ``lockstep``: sample k (time_us = k T, ``FLAG_LOCKSTEP``) is sent, then the emulator
   waits for the command answering it (``echo == k``), re-sending the sample every
   ``retransmit`` seconds (``FLAG_RETRANSMIT``), then integrates exactly T. Results do not

@@ -2,8 +2,8 @@
 
 Linux hands out source ports of unbound sockets from ``net.ipv4.ip_local_port_range``
 (32768-60999 by default). A test port in that range can already be another socket's: a
-bridge test under the background load failed with 'Address already in use' on 44504 (issue
-12, tenth stop). The ports here are below it, in a block of ``BLOCK`` ports chosen by the
+bridge test under the background load failed with 'Address already in use' on 44504. The
+ports here are below it, in a block of ``BLOCK`` ports chosen by the
 process id, so that two test sessions on one host rarely share one.
 """
 
