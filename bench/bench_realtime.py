@@ -37,8 +37,9 @@ Rows 4 to 8 use the LeanExecutor.
 Figures from the bag: the period and the latency of the controller's status over the
 steady part (after 2 s), the plant's dead-man events (its last /diagnostics summary), and
 how many of the plant's ticks the bag holds on /encoder, and how many of those the law ran
-on (a /controller_status with the sample's stamp). The goal: period p50 1.000 ms +- 1 %, p99 <= 1.2 ms, max <= 3 ms, latency p99 <= 0.5 ms,
-0 dead-man events, every sample in the bag. Needs root or CAP_SYS_NICE for rows 4-6.
+on (a /controller_status with the sample's stamp). The goal: period p50 1.000 ms +- 1 %,
+p99 <= 1.2 ms, max <= 3 ms, latency p99 <= 0.5 ms, 0 dead-man events, every sample in the
+bag. Needs root or CAP_SYS_NICE for rows 4-6.
 """
 
 import argparse
