@@ -60,6 +60,9 @@ NAMESPACED_PLANT = ('ros2 run hydraulic_plant_sim plant_sim --ros-args --params-
 NAMESPACED_DIAGNOSTICS = 'ros2 topic echo /arm1/diagnostics'
 DURING_THE_RUN = ('ros2 topic echo /encoder', 'ros2 param set /vdc_controller pid.kp 6.0',
                   'ros2 param set /vdc_controller pid.kp 6')
+REFUSED_SET = 'ros2 param set /vdc_controller pid.kp abc'
+REALTIME_LAUNCH = (f'{LAUNCH} law:=vdc_adaptive mode:=realtime duration:=5.0 '
+                   'realtime:=true')
 LAUNCHES = (f'{LAUNCH} law:=vdc_adaptive duration:=120', f'{LAUNCH} record:=false',
             f'{LAUNCH} loop:=composed', f'{LAUNCH} target:=emulator')
 COMPOSED = ('ros2 run vdc_bringup lockstep_composed --ros-args --params-file config/plant.yaml '
@@ -87,7 +90,8 @@ PLUGINS = ('PYTHONPATH=~/laws:$PYTHONPATH ros2 run vdc_controller vdc_controller
            'PYTHONPATH=src/vdc_controller/test/plugins:$PYTHONPATH ros2 run vdc_controller '
            'vdc_controller --ros-args -p plugins:="[\'toy_law\']" -p law:=toy_p')
 SCENARIOS = {
-    'test_the_nodes_by_hand_record_a_complete_run': (*HAND_RUN, *DURING_THE_RUN),
+    'test_the_nodes_by_hand_record_a_complete_run': (*HAND_RUN, *DURING_THE_RUN, REFUSED_SET),
+    'test_the_real_time_launch_is_the_one_its_stop_test_runs': (REALTIME_LAUNCH,),
     'test_a_namespaced_graph_by_hand_runs_in_its_namespace': (NAMESPACED_PLANT,
                                                               NAMESPACED_DIAGNOSTICS),
     'test_the_printed_launches_end_with_their_run': LAUNCHES,
@@ -100,8 +104,6 @@ SCENARIOS = {
 NOT_HERE = {
     f'{LAUNCH} target:=hardware mode:=realtime': 'needs a rig (its I/O board)',
     f'{LAUNCH} target:=hardware mode:=realtime realtime:=true': 'needs a rig (its I/O board)',
-    'ros2 run vdc_hardware_bridge hardware_bridge --ros-args ... -p realtime.priority:=50':
-        'needs a rig; its arguments are elided',
     # docs/multihost.md: the controller and the rig I/O on two hosts (test_multihost.py
     # runs the same commands' nodes in two network namespaces).
     'ros2 run hydraulic_plant_sim plant_sim --ros-args --params-file config/plant.yaml '
@@ -296,6 +298,11 @@ def test_the_nodes_by_hand_record_a_complete_run(workspace):
             result = ws.run(command, name='param')
             assert result.end() == 0, result.text()
             assert 'Set parameter successful' in result.text(), result.text()
+        refused = ws.run(REFUSED_SET, name='refused')
+        refused.end()
+        assert ("Setting parameter failed: parameter pid.kp = 'abc': wrong type, expected a "
+                'float (an integer is taken as one), got a string') in refused.text(), \
+            refused.text()
         echo.stop()
 
     counts = record_by_hand(workspace, tools_during_the_run)
@@ -331,6 +338,16 @@ def test_the_printed_launches_end_with_their_run(workspace, command):
     else:
         counts = assert_valid_bag(bag)
         assert counts['/encoder'] == 2000, counts
+
+
+def test_the_real_time_launch_is_the_one_its_stop_test_runs(tmp_path):
+    """docs/benchmarks.md's real-time launch: test_realtime_stop.py runs it under the
+    background load (SIGINT and SIGTERM, mcap doctor); here, that it is the same command."""
+    from vdc_testing.launch_run import RealtimeLaunch
+
+    run = RealtimeLaunch(REPO_ROOT, tmp_path)
+    printed = REALTIME_LAUNCH.split()
+    assert run.command()[:len(printed)] == printed, run.command()
 
 
 def test_the_composed_loop_by_hand_completes_its_run(workspace):
