@@ -322,7 +322,7 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     finally:
         g.stop()
     log = bagio.read_run(bag)
-    assert len(log['t']) > 500  # the controller answered the samples
+    assert len(log['t']) > 0  # the controller answered samples (how many: below)
     period = log['period'][np.isfinite(log['period'])]
     assert np.all(period > 0.0)
     assert 0.5e-3 < np.median(period) < 5e-3  # about the 1 ms plant timer
@@ -332,12 +332,12 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     assert log['t'][0] > 1e9
     assert np.all(np.abs(log['u']) <= 10.0)
     assert -5.0 < np.degrees(log['theta']).min() and np.degrees(log['theta']).max() < 35.0
-    # sim.duration is wall time in real time (issue 13, 12): from the first sample (its
+    # sim.duration is wall time in real time: from the first sample (its
     # stamp is run_start, latched) to the last, the plant's wall clock spans 6 s, however
     # many ticks the machine's load allowed.
     report = yaml.safe_load((bag / 'recording_report.yaml').read_text())['topics']
     first = report['/encoder']['run_start']
-    # The plant's start gate waited for the recorder (issue 12): it has the first sample.
+    # The plant's start gate waited for the recorder: it has the first sample.
     for topic in ('/encoder', '/pressures', '/joint_states'):
         assert report[topic]['missing_at_start'] == 0, (topic, report[topic])
     stamps = np.array([bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'encoder')])
@@ -351,6 +351,13 @@ def test_real_time_mode_reports_loop_timing(tmp_path):
     # from the second, in one from 680 ms in, with no sample at the controller before.
     statuses = [bagio.stamp_ns(m) for _, m in bagio.topic_messages(bag, 'controller_status')]
     assert min(set(statuses) & {int(s) for s in stamps}) == min(statuses)
+    # At least 99 % of the ticks answered, or the plant said on /diagnostics that they were
+    # not (its loop health): how many a loaded or slow host allows is bench_realtime's.
+    answered = len(set(statuses) & {int(s) for s in stamps}) / len(stamps)
+    if answered < 0.99:
+        reports = [status.message for _, array in bagio.topic_messages(bag, 'diagnostics')
+                   for status in array.status if status.name.endswith('hydraulic_plant_sim')]
+        assert any('loop behind' in text for text in reports), (answered, set(reports))
     span = (stamps[-1] - first) * 1e-9
     longest_gap = np.max(np.diff(stamps)) * 1e-9  # the last tick may come this late
     assert 6.0 - 0.02 <= span <= 6.0 + longest_gap, (span, longest_gap, len(stamps))
