@@ -9,7 +9,7 @@ hardware_bridge:
     late_after: 0.005               # [s] estimate: 5 periods later than the fastest datagram seen is late
     sample_timeout: 1.0             # [s] design: a target streams 1 sample per period (1 ms); 1 s without one is an ERROR (no rig, wrong port, link lost)
     first_sample_timeout: 1.0       # [s] estimate: a rig's board streams before the bridge starts: its first sample is as late as any; the emulator, started with the bridge, gets longer (vdc_bringup.graph.bridge_target_parameters)
-    autostart: true                 # [-] design: configure + activate at start-up, as ros2 run users expect; false under a lifecycle manager
+    autostart: true                 # [-] design: as ros2 run users expect
     # lock-step: subscriber counts to wait for before the first sample, besides the controller
     # and the trajectory; = vdc_bringup.graph.required_subscribers(False), no recorder
     required_subscribers: ['encoder=1', 'pressures=1', 'valve_command=1', 'reference=1', 'controller_status=0', 'joint_states=0', '/clock=3']  # [topic=count] design: = vdc_bringup.graph.required_subscribers(False)

@@ -33,6 +33,7 @@ Run: ``ros2 run vdc_bags recorder --ros-args -p output:=bags/run1``
 
 from __future__ import annotations
 
+import atexit
 import importlib
 import re
 import sys
@@ -214,6 +215,10 @@ class RecorderNode(RangedParameters, Node):
             self.writer.open()
         except OSError as exc:
             raise OSError(f'cannot create bag {output!r}: {exc.strerror or exc}') from None
+        # Whatever ends the process from here on (a stop during the start included), the
+        # bag it opened is finalised: close() runs at exit too (it is idempotent, and the
+        # node's exit, vdc_ros_common.entry.exit_now, runs the atexit functions).
+        atexit.register(self.close)
         try:
             self.start(period, flush)
         except BaseException:
@@ -401,9 +406,12 @@ class RecorderNode(RangedParameters, Node):
         """Finalise the bag (metadata.yaml, MCAP summary) and report the counts."""
         if self.closed:
             return
-        if not self.failed:
-            self.poll()  # what arrived since the last poll
         self.closed = True
+        if not self.failed and self.readers is not None:
+            try:
+                self.poll()  # what arrived since the last poll
+            except Exception:  # rclpy's RCLError (not public): the context is gone
+                pass  # stopped while starting: the readers went with the context
         try:
             self.writer.close()
         except OSError as exc:
@@ -418,7 +426,10 @@ class RecorderNode(RangedParameters, Node):
             pass  # the table below still reaches the log
         self.takers.clear()
         if self.readers is not None:
-            self.readers.destroy_node()
+            try:
+                self.readers.destroy_node()
+            except Exception:  # rclpy's RCLError (not public): the context is gone
+                pass  # (as above)
         state = 'FAILED: ' + self.failed if self.failed else 'closed'
         say(f'[recorder] {state} {self.path}: {total} messages\n{format_report(self.stats)}')
 

@@ -127,8 +127,14 @@ def assert_nothing_survives(run: Launch) -> None:
                                   f'{run.survivors()}\n{run.text()[-3000:]}'
 
 
-def assert_valid_bag(bag: Path, text: str) -> int:
-    """The bag passes ``mcap doctor``, has its metadata.yaml, and the log names its count."""
+def assert_valid_bag(bag: Path, text: str, started: bool = True) -> int:
+    """The bag passes ``mcap doctor``, has its metadata.yaml, and the log names its count.
+
+    ``started`` false: a recorder stopped before it created its bag leaves none at all.
+    """
+    if not started and not bag.exists():
+        assert '[recorder] closed' not in text, text[-3000:]
+        return 0
     files = sorted(bag.glob('*.mcap'))
     assert len(files) == 1, (list(bag.iterdir()) if bag.exists() else 'no bag', text[-3000:])
     doctor = rostools.mcap_doctor(files[0])
@@ -174,7 +180,9 @@ def test_a_graph_that_fails_at_start_leaves_no_process_and_a_valid_bag(launch, t
     text = run.text()
     assert "law = 'no_such_law': must be one of" in text, text[-3000:]
     assert_nothing_survives(run)
-    assert_valid_bag(bag, text)
+    # The controller's exit may stop the recorder before it has created its bag (no bag,
+    # nothing broken) or after (a valid bag, maybe empty).
+    assert_valid_bag(bag, text, started=False)
 
 
 def test_a_sigkill_of_ros2_launch_stops_every_node_and_the_bag_is_finalised(launch,
