@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 from vdc_bringup import graph
+from vdc_testing.load import host_speed
 
 GOAL = 2.0  # [% of a core]
 #: node -> (graph.NODES name, extra parameters, the log line that says it is up)
@@ -35,15 +36,6 @@ NODES: dict[str, tuple[str, dict[str, object], str]] = {
     'hardware_bridge': ('bridge', {'mode': 'realtime', 'local_port': 47391,
                                    'target_port': 47392}, 'no samples from the target'),
 }
-
-
-def host_speed() -> float:
-    """Seconds a pure-Python loop of 10^7 integer additions takes here [s]."""
-    t0 = time.perf_counter()
-    x = 0
-    for _ in range(10_000_000):
-        x += 1
-    return time.perf_counter() - t0
 
 
 def cpu_seconds(pid: int) -> float:

@@ -29,21 +29,12 @@ from pathlib import Path
 
 from vdc_bags import bagio
 from vdc_testing.launch_run import LOOP_STARTED, RealtimeLaunch
-from vdc_testing.load import BackgroundLoad
+from vdc_testing.load import BackgroundLoad, host_speed
 from vdc_testing.rostools import ToolsMissingError, mcap_doctor, ros2_env
 
 ROOT = Path(__file__).resolve().parents[1]
 BOUND = 1.0  # [s] the stop every run must meet
 DEADLINE = 20.0  # [s] how long a run is watched before its survivors are killed
-
-
-def host_speed() -> float:
-    """Seconds a pure-Python loop of 10^7 integer additions takes here [s]."""
-    t0 = time.perf_counter()
-    x = 0
-    for _ in range(10_000_000):
-        x += 1
-    return time.perf_counter() - t0
 
 
 def plant_summary(bag: Path) -> dict[str, float]:
