@@ -228,10 +228,15 @@ def test_every_node_name_is_unique_and_ctrl_c_leaves_a_valid_bag(launch, tmp_pat
     expected = {f'{namespace}/{name}' for name in (
         'hydraulic_plant_sim', 'trajectory_gen', 'vdc_controller', 'recorder',
         'recorder_readers')}
-    names = wait_for(lambda: (lambda n: n if expected <= set(n) else None)(node_names()),
-                     60.0, f'ros2 node list to show {sorted(expected)}')
-    ours = [n for n in names if n.startswith(f'{namespace}/')]
-    assert len(ours) == len(set(ours)), names
+    def listed() -> list[str] | None:
+        # Each name once. A process of an earlier test that has exited can stay listed until
+        # its DDS lease runs out (its last graph update lost): wait for that, not for ever
+        # (two live nodes of one name never go away).
+        names = node_names()
+        ours = [n for n in names if n.startswith(f'{namespace}/')]
+        return names if expected <= set(names) and len(ours) == len(set(ours)) else None
+
+    wait_for(listed, 60.0, f'ros2 node list to show {sorted(expected)}, each once')
     # A terminal's Ctrl-C goes to the whole foreground group: ros2 launch and its nodes.
     os.killpg(run.proc.pid, signal.SIGINT)
     assert run.wait() == 0, run.text()[-3000:]
